@@ -1,0 +1,47 @@
+# nnfb: `make run` to simulate the default experiment, `make test` to check everything.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+ARGS ?=
+
+.DEFAULT_GOAL := help
+.PHONY: help install install-ray run test test-fast bench lint view clean
+
+help:  ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  make %-12s %s\n", $$1, $$2}'
+	@echo "  (pass overrides with ARGS=, e.g. make run ARGS='controller=pd gains.Kv=30')"
+
+$(STAMP): pyproject.toml
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "need $(PYTHON) (set PYTHON=...)"; exit 1; }
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+install: $(STAMP)  ## create .venv and install nnfb with its test tools
+
+install-ray: $(STAMP)  ## add the Ray launcher extra (pins cloudpickle<3)
+	$(BIN)/python -m pip install --quiet -e '.[dev,ray]'
+
+run: $(STAMP)  ## run the default experiment (twolink arm, Lewis NN); ARGS= for overrides
+	$(BIN)/nnfb run $(ARGS)
+
+test: $(STAMP)  ## run the whole test suite
+	$(BIN)/python -m pytest -q $(ARGS)
+
+test-fast: $(STAMP)  ## the suite without the slow simulations
+	$(BIN)/python -m pytest -q -m "not slow" $(ARGS)
+
+bench: $(STAMP)  ## benchmark report (speed ratios measured in one run)
+	$(BIN)/python -m nnfbctl.bench $(ARGS)
+
+lint: $(STAMP)  ## ruff
+	$(BIN)/ruff check .
+
+view: $(STAMP)  ## open the latest run in the Rerun viewer
+	$(BIN)/nnfb view $(ARGS)
+
+clean:  ## remove run outputs and caches (keeps .venv)
+	rm -rf outputs/2* multirun/2* .pytest_cache .ruff_cache
+	find . -name __pycache__ -type d -prune -not -path './.venv/*' -exec rm -rf {} +

@@ -1,0 +1,10 @@
+# Lewis two-layer NN controller with backprop tuning (002 Table 1, 000 Theorem 1)
+_target_: nnfbctl.controllers.lewis_nn.LewisNN.create
+hidden: 10                   # L, sigmoid hidden units
+F: 50.0                      # output-layer learning rate, F = F I
+G: 10.0                      # hidden-layer learning rate, G = G I
+kappa: 0.1                   # e-modification
+Kz: 0.1                      # robustifying gain
+Zm: 20.0                     # bound on the ideal weights
+V_init_scale: 1.0            # V(0) uniform on [-scale, scale]
+seed: ${sim.seed}

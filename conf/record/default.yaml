@@ -1,0 +1,7 @@
+# Log every 10 steps; write Parquet, Rerun and metrics
+defaults:
+  - record_schema
+  - _self_
+every: 10
+final_window: 5.0
+sinks: [parquet, rerun, metrics]

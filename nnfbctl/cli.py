@@ -1,0 +1,179 @@
+"""``nnfb``: run experiments and look at their results.
+
+    nnfb run [OVERRIDES...]     simulate (a Hydra app: -m, --cfg job, --help, ...)
+    nnfb view [RUN] [--web]     open a run's recording.rrd in the Rerun viewer
+    nnfb ls [-n N]              recent runs with headline metrics
+    nnfb show [RUN]             a run's overrides, config and metrics
+    nnfb list [GROUP]           options of each config group
+    nnfb -sc install=bash       shell completion (eval "$(nnfb -sc install=bash)")
+"""
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+SUBCOMMANDS = ("run", "view", "ls", "show", "list")
+GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
+
+
+def _fail(message, code=2):
+    print(f"nnfb: error: {message}", file=sys.stderr)
+    return code
+
+
+def cmd_run(args):
+    from nnfbctl import errors_cli
+
+    errors_cli.install()
+    from nnfbctl.app import run_app
+
+    sys.argv = ["nnfb run", *args]
+    run_app()
+    return 0
+
+
+def completion(args):
+    """Hydra's completion, with the ``run`` word taken out of the line it completes."""
+    line = os.environ.get("COMP_LINE", "")
+    words = line.split()
+    if any(a.startswith("query=") for a in args):
+        completing_first = len(words) == 1 and line.endswith(" ") or (
+            len(words) == 2 and not line.endswith(" "))
+        if completing_first:
+            print(" ".join(SUBCOMMANDS))
+            return 0
+        if len(words) > 1 and words[1] != "run":
+            print("")
+            return 0
+        if len(words) > 1:
+            os.environ["COMP_LINE"] = line.replace(" run", "", 1)
+    from nnfbctl import errors_cli
+
+    errors_cli.install()
+    from nnfbctl.app import run_app
+
+    sys.argv = ["nnfb", "-sc", *args]
+    run_app()
+    return 0
+
+
+def describe(path):
+    """The first comment line of a config file."""
+    for line in Path(path).read_text().splitlines():
+        text = line.strip()
+        if text.startswith("#") and not text.startswith("# @package"):
+            return text.lstrip("# ").strip()
+        if text and not text.startswith("#"):
+            break
+    return ""
+
+
+def cmd_list(argv):
+    from nnfbctl.paths import CONF_DIR
+
+    parser = argparse.ArgumentParser(prog="nnfb list", description="options of config groups")
+    parser.add_argument("group", nargs="?", choices=GROUPS)
+    args = parser.parse_args(argv)
+    for group in [args.group] if args.group else GROUPS:
+        files = sorted((CONF_DIR / group).glob("*.yaml"))
+        print(f"{group}:")
+        if not files:
+            print("  (none)")
+        width = max((len(f.stem) for f in files), default=0)
+        for f in files:
+            print(f"  {f.stem:<{width}}  {describe(f)}")
+    return 0
+
+
+def cmd_ls(argv):
+    from nnfbctl.runs import find_runs, read_metrics
+
+    parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs, newest first")
+    parser.add_argument("-n", type=int, default=20, help="how many (default 20)")
+    args = parser.parse_args(argv)
+    runs = find_runs()[: args.n]
+    if not runs:
+        print("no runs yet (outputs/ and multirun/ are empty); try: nnfb run")
+        return 0
+    rows = [("folder", "plant", "controller", "status", "rms_e", "rms_e_final")]
+    for run in runs:
+        m = read_metrics(run)
+        choices = m.get("choices", {})
+        rows.append((str(run), choices.get("plant", "?"), choices.get("controller", "?"),
+                     m.get("status", "no metrics"), _fmt(m.get("rms_e")),
+                     _fmt(m.get("rms_e_final"))))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    for row in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
+    return 0
+
+
+def _fmt(value):
+    return "-" if value is None else f"{value:.4g}"
+
+
+def cmd_show(argv):
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.runs import read_metrics, resolve_run
+
+    parser = argparse.ArgumentParser(prog="nnfb show", description="a run's config and metrics")
+    parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
+    args = parser.parse_args(argv)
+    try:
+        run = resolve_run(args.run)
+    except ConfigError as err:
+        return _fail(str(err).split(": ", 1)[-1])
+    print(f"run: {run}")
+    overrides = run / ".hydra" / "overrides.yaml"
+    if overrides.exists():
+        print("overrides:", " ".join(
+            line[2:].strip() for line in overrides.read_text().splitlines() if line.startswith("- "))
+            or "(none)")
+    config = run / ".hydra" / "config.yaml"
+    if config.exists():
+        print("config:")
+        print("  " + config.read_text().rstrip().replace("\n", "\n  "))
+    print("metrics:")
+    print("  " + json.dumps(read_metrics(run), indent=2).replace("\n", "\n  "))
+    return 0
+
+
+def cmd_view(argv):
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.runs import resolve_run
+    from nnfbctl.viewer import view
+
+    parser = argparse.ArgumentParser(prog="nnfb view", description="open a run in Rerun")
+    parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
+    parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1")
+    parser.add_argument("--port", type=int, default=9090, help="web viewer port (default 9090)")
+    args = parser.parse_args(argv)
+    try:
+        run = resolve_run(args.run)
+    except ConfigError as err:
+        return _fail(str(err).split(": ", 1)[-1])
+    rrd = run / "recording.rrd"
+    if not rrd.exists():
+        return _fail(f"{run} has no recording.rrd (was 'rerun' in record.sinks?)")
+    return view(rrd, web=args.web, port=args.port)
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in ("-sc", "--shell-completion"):
+        return completion(argv[1:])
+    if not argv or argv[0] in ("-h", "--help", "help"):
+        print(__doc__.strip())
+        return 0
+    command, rest = argv[0], argv[1:]
+    commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
+                "view": cmd_view}
+    if command not in commands:
+        return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
+    return commands[command](rest)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+"""From a composed config to components, refusing bad input before anything runs.
+
+* Only callables under ``nnfbctl.`` may be named by ``_target_`` (a config cannot run code).
+* A component node's keys are checked against its target's signature (unknown key, wrong type).
+* Values are checked by the components themselves and reported under their group's key.
+"""
+
+import importlib
+import inspect
+from dataclasses import dataclass
+from numbers import Number
+
+import jax.numpy as jnp
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from nnfbctl.config.schema import INTEGRATORS, SINKS
+from nnfbctl.errors import ConfigError, gain_matrix, require_positive
+
+ALLOWED_PREFIX = "nnfbctl."
+COMPONENT_GROUPS = ("plant", "controller", "reference")
+
+
+def check_targets(node, path=""):
+    """Refuse any ``_target_`` outside the package, anywhere in the config."""
+    if isinstance(node, DictConfig):
+        for key in node.keys():
+            child_path = f"{path}.{key}" if path else str(key)
+            if key == "_target_":
+                target = node[key]
+                if not isinstance(target, str) or not target.startswith(ALLOWED_PREFIX):
+                    raise ConfigError(
+                        child_path,
+                        f"{target!r} is refused: only callables under {ALLOWED_PREFIX} may be "
+                        "instantiated from a config",
+                    )
+            else:
+                check_targets(node._get_node(key), child_path)
+    elif isinstance(node, ListConfig):
+        for i, item in enumerate(node):
+            check_targets(item, f"{path}[{i}]")
+
+
+def resolve_target(path, key):
+    module_path, _, attr = path.rpartition(".")
+    obj = None
+    while module_path:
+        try:
+            obj = importlib.import_module(module_path)
+            break
+        except ModuleNotFoundError:
+            module_path, _, head = module_path.rpartition(".")
+            attr = f"{head}.{attr}"
+    if obj is None:
+        raise ConfigError(key, f"cannot import {path!r}")
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise ConfigError(key, f"{path!r} does not exist")
+        obj = getattr(obj, part)
+    return obj
+
+
+def _type_error(default, value):
+    """A message if ``value`` does not fit the type of the parameter's ``default``."""
+    is_number = isinstance(value, Number) and not isinstance(value, bool)
+    if isinstance(default, bool):
+        return None if isinstance(value, bool) else "must be true or false"
+    if isinstance(default, Number):
+        if is_number:
+            return None
+        if isinstance(value, list) and all(isinstance(v, Number) for v in value):
+            return None
+        return f"must be a number, got {value!r}"
+    if isinstance(default, tuple | list):
+        if is_number or (isinstance(value, list) and all(
+                isinstance(v, Number | list) and not isinstance(v, bool) for v in value)):
+            return None
+        return f"must be a number or a list of numbers, got {value!r}"
+    if isinstance(default, str) and not isinstance(value, str):
+        return f"must be a string, got {value!r}"
+    return None
+
+
+def build_component(node, group, **context):
+    """Call the node's ``_target_`` with its keys plus the ``context`` values it accepts."""
+    params = OmegaConf.to_container(node, resolve=True)
+    target = resolve_target(params.pop("_target_"), f"{group}._target_")
+    signature = inspect.signature(target)
+    accepted = [
+        name for name, p in signature.parameters.items()
+        if name not in context and p.kind is not inspect.Parameter.VAR_KEYWORD
+    ]
+    for key, value in params.items():
+        if key not in accepted:
+            raise ConfigError(f"{group}.{key}", f"unknown key; allowed: {', '.join(accepted)}")
+        message = _type_error(signature.parameters[key].default, value)
+        if message:
+            raise ConfigError(f"{group}.{key}", message)
+    extra = {k: v for k, v in context.items() if k in signature.parameters}
+    try:
+        return target(**params, **extra)
+    except ConfigError as err:
+        raise err.under(group) from None
+    except (ValueError, TypeError) as err:
+        raise ConfigError(group, str(err)) from None
+
+
+@dataclass
+class Setup:
+    """Everything one run needs, built and checked."""
+
+    plant: object
+    controller: object
+    reference: object
+    sim: dict
+    record: dict
+
+
+def check_sim(sim):
+    if sim["integrator"] not in INTEGRATORS:
+        raise ConfigError("sim.integrator", f"must be one of {list(INTEGRATORS)}, "
+                          f"got {sim['integrator']!r}")
+    for key in ("dt", "t_final", "bound", "rtol", "atol"):
+        require_positive(f"sim.{key}", sim[key])
+
+
+def check_record(record, t_final):
+    if record["every"] < 1:
+        raise ConfigError("record.every", f"must be an integer >= 1, got {record['every']}")
+    require_positive("record.final_window", record["final_window"])
+    unknown = [s for s in record["sinks"] if s not in SINKS]
+    if unknown:
+        raise ConfigError("record.sinks", f"unknown sink {unknown[0]!r}; allowed: {list(SINKS)}")
+
+
+def build_gains(gains, n):
+    return {name: jnp.asarray(gain_matrix(f"gains.{name}", value, n))
+            for name, value in gains.items()}
+
+
+def build(cfg):
+    """Check the whole config and build the components of one run."""
+    check_targets(cfg)
+    sim = OmegaConf.to_container(cfg.sim, resolve=True)
+    record = OmegaConf.to_container(cfg.record, resolve=True)
+    check_sim(sim)
+    check_record(record, sim["t_final"])
+    plant = build_component(cfg.plant, "plant")
+    n = plant.n_joints
+    gains = build_gains(OmegaConf.to_container(cfg.gains, resolve=True), n)
+    reference = build_component(cfg.reference, "reference", n_joints=n)
+    controller = build_component(cfg.controller, "controller", plant=plant, **gains)
+    return Setup(plant, controller, reference, sim, record)

@@ -1,0 +1,48 @@
+"""Structured-config schemas of the groups without a ``_target_`` (registered in Hydra's
+ConfigStore, so a typo or a wrong type in ``sim``, ``record`` or ``gains`` fails at compose time).
+
+Component groups (``plant``, ``controller``, ``reference``) are checked against the signature of
+their ``_target_`` instead (:mod:`nnfbctl.config.build`), so a new component needs no schema.
+"""
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+
+INTEGRATORS = ("rk4", "euler", "dop853")
+SINKS = ("parquet", "rerun", "metrics")
+
+
+@dataclass
+class SimSchema:
+    integrator: str = "rk4"
+    dt: float = 1e-3
+    t_final: float = 10.0
+    seed: int = 0
+    bound: float = 1e6  # |state| beyond this counts as divergence
+    rtol: float = 1e-10  # adaptive integrator only
+    atol: float = 1e-10
+    progress: bool = True  # progress bar on a terminal
+
+
+@dataclass
+class RecordSchema:
+    every: int = 10  # log every N integrator steps
+    final_window: float = 5.0  # seconds at the end over which final metrics are taken
+    sinks: list[str] = field(default_factory=lambda: list(SINKS))
+
+
+@dataclass
+class GainsSchema:
+    # scalar, per-joint list (diagonal) or full matrix
+    Kv: Any = 20.0
+    Lam: Any = 5.0
+    Kp: Any = 100.0
+
+
+def register():
+    cs = ConfigStore.instance()
+    cs.store(group="sim", name="sim_schema", node=SimSchema)
+    cs.store(group="record", name="record_schema", node=RecordSchema)
+    cs.store(group="gains", name="gains_schema", node=GainsSchema)

@@ -1,0 +1,46 @@
+"""Computed-torque control (CATALOG 3.1; 004 "approximate computed torque").
+
+``tau = M_hat(q) (qd'' + Kv edot + Kp e) + Vm_hat(q, qdot) qdot + G_hat(q) + F_hat(qdot)``
+
+``ct`` uses the true model, giving the exactly linear error dynamics
+``e'' + Kv e' + Kp e = 0``. ``ct_approx`` uses a nominal model with estimated masses
+(004: m1_hat = 0.85, m2_hat = 2.2); the mismatch acts as a persistent disturbance, so the error
+stays bounded but does not vanish.
+"""
+
+import jax.numpy as jnp
+
+from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.pytree import component, static
+
+
+@component
+class ComputedTorque:
+    model: object
+    Kp: jnp.ndarray
+    Kv: jnp.ndarray
+    Lam: jnp.ndarray
+    log_masses: bool = static(False)
+
+    @classmethod
+    def exact(cls, plant, Kp, Kv, Lam):
+        """``ct``: the plant's own (nominal, no payload) model."""
+        return cls(plant.model, Kp, Kv, Lam)
+
+    @classmethod
+    def approximate(cls, plant, Kp, Kv, Lam, m1_hat=0.85, m2_hat=2.2):
+        """``ct_approx``: the plant's structure with estimated masses."""
+        model = plant.model.with_masses(jnp.asarray(m1_hat, float), jnp.asarray(m2_hat, float))
+        return cls(model, Kp, Kv, Lam, log_masses=True)
+
+    def initial_state(self):
+        return NO_STATE
+
+    def control(self, t, meas, ref, z):
+        e, edot, _ = tracking_errors(meas, ref, self.Lam)
+        qddot_command = ref.qd_ddot + self.Kv @ edot + self.Kp @ e
+        tau = self.model.inverse_dynamics(meas.q, meas.qdot, qddot_command)
+        signals = {}
+        if self.log_masses:
+            signals = {f"{name}_hat": m for name, m in zip(self.model.mass_names, self.model.masses)}
+        return tau, NO_STATE, signals

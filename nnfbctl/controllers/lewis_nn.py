@@ -1,0 +1,75 @@
+"""Lewis two-layer NN robot controller, backprop-type tuning (002 Table 1; 000 Theorem 1).
+
+Control input and robustifying term::
+
+    tau = W^T sigma(V^T x) + Kv r - v,      v = -Kz (||Z|| + Zm) r,   Z = diag(W, V)
+
+Weight tuning (``sigma' `` the Jacobian of the hidden layer at ``V^T x``)::
+
+    W' = F sigma r^T - F sigma' V^T x r^T - kappa F ||r|| W
+    V' = G x (sigma'^T W r)^T - kappa G ||r|| V
+
+NN input ``x = [1, e, edot, qd, qd', qd'']`` (002 eq. 22, with a bias unit). ``F = F I`` and
+``G = G I`` are taken as scalar multiples of the identity. ``W(0) = 0``; ``V(0)`` uniform on
+``[-V_init_scale, V_init_scale]`` from ``seed`` so that the hidden layer starts with a spread of
+features. The weights are part of the closed-loop ODE state.
+"""
+
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl.controllers.base import tracking_errors
+from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
+from nnfbctl.pytree import component
+
+
+def nn_input(e, edot, ref):
+    return with_bias(jnp.concatenate([e, edot, ref.qd, ref.qd_dot, ref.qd_ddot]))
+
+
+@component
+class LewisNN:
+    Kv: jnp.ndarray
+    Lam: jnp.ndarray
+    F: float
+    G: float
+    kappa: float
+    Kz: float
+    Zm: float
+    V0: jnp.ndarray
+
+    @classmethod
+    def create(cls, Kv, Lam, hidden=10, F=50.0, G=10.0, kappa=0.1, Kz=0.1, Zm=20.0,
+               V_init_scale=1.0, seed=0):
+        n = Kv.shape[0]
+        n_inputs = 5 * n + 1
+        rng = np.random.default_rng(seed)
+        V0 = rng.uniform(-V_init_scale, V_init_scale, size=(n_inputs, hidden))
+        scalars = (jnp.asarray(v, float) for v in (F, G, kappa, Kz, Zm))
+        return cls(Kv, Lam, *scalars, jnp.asarray(V0))
+
+    @property
+    def hidden(self):
+        return self.V0.shape[1]
+
+    def initial_state(self):
+        n = self.Kv.shape[0]
+        return {"W": jnp.zeros((self.hidden + 1, n)), "V": self.V0}
+
+    def control(self, t, meas, ref, z):
+        W, V = z["W"], z["V"]
+        e, edot, r = tracking_errors(meas, ref, self.Lam)
+        x = nn_input(e, edot, ref)
+        sigma, s_prime, Vx = sigmoid_layer(V, x)
+        f_hat = W.T @ sigma
+        W_norm, V_norm = jnp.linalg.norm(W), jnp.linalg.norm(V)
+        Z_norm = jnp.sqrt(W_norm**2 + V_norm**2)
+        v = -self.Kz * (Z_norm + self.Zm) * r
+        tau = f_hat + self.Kv @ r - v
+
+        r_norm = jnp.linalg.norm(r)
+        sigma_prime_Vx = jnp.concatenate([jnp.zeros(1), s_prime * Vx])
+        W_dot = self.F * (jnp.outer(sigma - sigma_prime_Vx, r) - self.kappa * r_norm * W)
+        V_dot = self.G * (jnp.outer(x, s_prime * (W[1:] @ r)) - self.kappa * r_norm * V)
+        signals = {"W_norm": W_norm, "V_norm": V_norm, "nn_output": f_hat}
+        return tau, {"W": W_dot, "V": V_dot}, signals

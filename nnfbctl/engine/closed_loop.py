@@ -1,0 +1,46 @@
+"""The closed loop as pure functions of one trajectory: plant state ``x`` and controller state
+``z`` integrated together; the logged signals computed from a state at a sample time."""
+
+import jax
+import jax.numpy as jnp
+
+from nnfbctl.controllers.base import tracking_errors
+from nnfbctl.types import Measurement
+
+
+def initial_state(plant, controller):
+    return plant.initial_state(), controller.initial_state()
+
+
+def right_hand_side(plant, controller, reference):
+    def rhs(t, state):
+        x, z = state
+        tau, z_dot, _ = controller.control(t, plant.measure(t, x), reference(t), z)
+        return plant.dynamics(t, x, tau), z_dot
+
+    return rhs
+
+
+def true_measurement(plant, x):
+    n = plant.n_joints
+    return Measurement(x[:n], x[n:2 * n])
+
+
+def sample_signals(plant, controller, reference, t, state):
+    """Signals logged at time ``t``: errors from the true state, ``tau`` as the controller
+    computed it from its (possibly noisy) measurement, and the controller's own signals."""
+    x, z = state
+    ref = reference(t)
+    tau, _, own = controller.control(t, plant.measure(t, x), ref, z)
+    true = true_measurement(plant, x)
+    e, _, r = tracking_errors(true, ref, controller.Lam)
+    return {"q": true.q, "qdot": true.qdot, "qd": ref.qd, "e": e, "r": r, "tau": tau, **own}
+
+
+def is_healthy(state, bound):
+    """Finite and within ``bound`` in every component of the plant and controller state."""
+    leaves = jax.tree_util.tree_leaves(state)
+    ok = jnp.array(True)
+    for leaf in leaves:
+        ok = ok & jnp.all(jnp.isfinite(leaf)) & jnp.all(jnp.abs(leaf) <= bound)
+    return ok

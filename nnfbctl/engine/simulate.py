@@ -1,0 +1,218 @@
+"""Fixed-step simulation of the closed loop with ``lax.scan``, one compiled function per structure.
+
+The run is ``n_steps = t_final / dt`` integrator steps, logged every ``every`` steps (at the start
+of each block of steps, never from inside solver stages). Blocks are grouped into segments: each
+segment is one call of the compiled scan, so a long run reports progress and an interrupted run
+keeps the segments it finished. After every block the state is checked; the first non-finite
+value, or one beyond ``bound``, freezes the trajectory there and marks the run ``diverged``.
+
+``simulate_batch`` runs the same function under ``vmap`` over components whose leaves carry a
+leading batch axis: a sweep whose members differ only in numbers is one compiled call.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl.engine import closed_loop
+from nnfbctl.engine.integrators import STEPPERS
+
+MAX_SEGMENT_BLOCKS = 256
+
+
+@dataclass
+class Trajectory:
+    """Logged signals of one run: ``signals[name]`` has shape (samples,) or (samples, k)."""
+
+    t: np.ndarray
+    signals: dict
+    status: str = "ok"
+    t_diverged: float | None = None
+    compile_seconds: float = 0.0
+    simulate_seconds: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_samples(self):
+        return len(self.t)
+
+    def columns(self):
+        """Flat column dict: ``t``, then ``name`` for scalars and ``name_1..name_k`` for vectors."""
+        cols = {"t": self.t}
+        for name, value in self.signals.items():
+            if value.ndim == 1:
+                cols[name] = value
+            else:
+                for i in range(value.shape[1]):
+                    cols[f"{name}_{i + 1}"] = value[:, i]
+        return cols
+
+    def __getitem__(self, name):
+        return self.signals[name]
+
+
+def step_count(t_final, dt, every):
+    """Number of integrator steps, checked to tile ``t_final`` with whole logging blocks."""
+    n_steps = round(t_final / dt)
+    if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * max(1.0, t_final):
+        raise ValueError(f"sim.t_final={t_final} must be a whole multiple of sim.dt={dt}")
+    if n_steps % every:
+        raise ValueError(
+            f"record.every={every} must divide the number of steps t_final/dt = {n_steps}"
+        )
+    return n_steps
+
+
+def _segment(components, carry, dt, bound, *, blocks, every, method):
+    plant, controller, reference = components
+    rhs = closed_loop.right_hand_side(plant, controller, reference)
+    step = STEPPERS[method]
+
+    def inner(c, _):
+        k, y = c
+        return (k + 1, step(rhs, k * dt, y, dt)), None
+
+    def block(c, _):
+        k, y, alive, k_dead = c
+        signals = closed_loop.sample_signals(plant, controller, reference, k * dt, y)
+        (k_next, y_next), _ = jax.lax.scan(inner, (k, y), None, length=every)
+        still_alive = alive & closed_loop.is_healthy(y_next, bound)
+        y_kept = jax.tree_util.tree_map(lambda a, b: jnp.where(still_alive, a, b), y_next, y)
+        k_dead = jnp.where(alive & ~still_alive, k_next, k_dead)
+        return (k_next, y_kept, still_alive, k_dead), (signals, alive)
+
+    return jax.lax.scan(block, carry, None, length=blocks)
+
+
+def _initial_carry(components):
+    plant, controller, _ = components
+    y0 = closed_loop.initial_state(plant, controller)
+    return (jnp.asarray(0, jnp.int64), y0, jnp.asarray(True), jnp.asarray(-1, jnp.int64))
+
+
+_compiled = {}
+
+
+def _compile(kind, fn, *args):
+    """Compile ``fn`` for the structure and shapes of ``args`` once per process (and through the
+    persistent cache once per machine); return the executable and the seconds it took."""
+    leaves, treedef = jax.tree_util.tree_flatten(args)
+    key = (kind, treedef, tuple((np.shape(x), np.result_type(x)) for x in leaves))
+    if key in _compiled:
+        return _compiled[key], 0.0
+    start = time.perf_counter()
+    compiled = jax.jit(fn).lower(*args).compile()
+    _compiled[key] = compiled
+    return compiled, time.perf_counter() - start
+
+
+def _plan(t_final, dt, every):
+    n_steps = step_count(t_final, dt, every)
+    n_samples = n_steps // every + 1
+    n_segments = math.ceil(n_samples / MAX_SEGMENT_BLOCKS)
+    blocks = math.ceil(n_samples / n_segments)
+    return n_steps, n_samples, n_segments, blocks
+
+
+def _run(components, *, t_final, dt, method, every, bound, batched, progress):
+    if method not in STEPPERS:
+        raise ValueError(f"sim.integrator={method!r}: allowed {sorted(STEPPERS)}")
+    n_steps, n_samples, n_segments, blocks = _plan(t_final, dt, every)
+    segment = partial(_segment, blocks=blocks, every=every, method=method)
+    init = _initial_carry
+    if batched:
+        segment = jax.vmap(segment, in_axes=(0, 0, None, None))
+        init = jax.vmap(_initial_carry)
+    dt_arr, bound_arr = jnp.asarray(dt, float), jnp.asarray(bound, float)
+    carry = jax.jit(init)(components)
+    compiled, compile_seconds = _compile(
+        ("segment", batched, blocks, every, method), segment, components, carry, dt_arr, bound_arr
+    )
+    pieces, status = [], "ok"
+    start = time.perf_counter()
+    try:
+        for i in range(n_segments):
+            carry, out = compiled(components, carry, dt_arr, bound_arr)
+            pieces.append(jax.device_get(out))
+            if progress is not None:
+                progress(i + 1, n_segments)
+    except KeyboardInterrupt:
+        status = "interrupted"
+    jax.block_until_ready(carry)
+    simulate_seconds = time.perf_counter() - start
+    axis = 1 if batched else 0
+    if pieces:
+        signals = {
+            name: np.concatenate([p[0][name] for p in pieces], axis=axis) for name in pieces[0][0]
+        }
+        alive = np.concatenate([p[1] for p in pieces], axis=axis)
+    else:
+        signals, alive = {}, np.zeros((0,), bool)
+    k_dead = np.asarray(carry[3])
+    k_dead = np.where((k_dead >= 0) & (k_dead <= n_steps), k_dead, -1)
+    return dict(
+        signals=signals,
+        alive=alive,
+        k_dead=k_dead,
+        n_samples=n_samples,
+        status=status,
+        every=every,
+        dt=dt,
+        compile_seconds=compile_seconds,
+        simulate_seconds=simulate_seconds,
+    )
+
+
+def _trajectory(raw, signals, alive, k_dead):
+    n = min(raw["n_samples"], alive.shape[0])
+    status = raw["status"]
+    valid = n
+    t_diverged = None
+    if k_dead >= 0:
+        status = "diverged"
+        t_diverged = float(k_dead * raw["dt"])
+        valid = int(np.argmin(alive[:n])) if not alive[:n].all() else n
+    t = np.arange(valid) * raw["every"] * raw["dt"]
+    return Trajectory(
+        t=t,
+        signals={k: np.asarray(v[:valid]) for k, v in signals.items()},
+        status=status,
+        t_diverged=t_diverged,
+        compile_seconds=raw["compile_seconds"],
+        simulate_seconds=raw["simulate_seconds"],
+    )
+
+
+def simulate(plant, controller, reference, *, t_final=10.0, dt=1e-3, method="rk4", every=10,
+             bound=1e6, progress=None):
+    """Simulate one closed-loop run; see the module docstring."""
+    raw = _run((plant, controller, reference), t_final=t_final, dt=dt, method=method,
+               every=every, bound=bound, batched=False, progress=progress)
+    return _trajectory(raw, raw["signals"], raw["alive"], int(raw["k_dead"]))
+
+
+def stack_components(items):
+    """Stack equal-structure pytrees into one with a leading batch axis."""
+    structures = {jax.tree_util.tree_structure(item) for item in items}
+    if len(structures) != 1:
+        raise ValueError("members differ in structure and cannot be batched together")
+    return jax.tree_util.tree_map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *items)
+
+
+def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, method="rk4",
+                   every=10, bound=1e6, progress=None):
+    """Simulate several runs of one structure as one vmapped call; returns a list of
+    :class:`Trajectory`, one per member, each equal to the run alone to round-off."""
+    components = tuple(stack_components(list(c)) for c in (plants, controllers, references))
+    raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
+               batched=True, progress=progress)
+    out = []
+    for i in range(len(plants)):
+        signals = {k: v[i] for k, v in raw["signals"].items()}
+        out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
+    return out

@@ -1,0 +1,22 @@
+"""Sigmoid hidden layer with the bias unit of Lewis's two-layer NN (002 eqs. 4-8).
+
+``sigma(V^T x)`` is augmented with a leading 1 so that the first row of ``W`` holds the output
+thresholds; the input ``x`` likewise carries a leading 1 for the hidden thresholds. The Jacobian
+``sigma' = diag(s)(I - diag(s))`` is returned as its diagonal ``s (1 - s)``; the bias row of the
+augmented Jacobian is zero.
+"""
+
+import jax
+import jax.numpy as jnp
+
+
+def sigmoid_layer(V, x):
+    """Return ``(sigma_aug, s_prime, Vx)``: the (L+1,) augmented output, the (L,) Jacobian diagonal
+    and the (L,) pre-activation ``V^T x``."""
+    Vx = V.T @ x
+    s = jax.nn.sigmoid(Vx)
+    return jnp.concatenate([jnp.ones(1), s]), s * (1.0 - s), Vx
+
+
+def with_bias(x):
+    return jnp.concatenate([jnp.ones(1), x])

@@ -1,0 +1,21 @@
+"""``timeseries.parquet``: one row per logged sample, the resolved config and package versions
+in the schema metadata."""
+
+import json
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from nnfbctl.record.atomic import atomic_path
+
+
+def write_timeseries(path, traj, config_yaml, versions):
+    table = pa.table(traj.columns())
+    metadata = {
+        b"nnfb.config": config_yaml.encode(),
+        b"nnfb.versions": json.dumps(versions).encode(),
+        b"nnfb.status": traj.status.encode(),
+    }
+    table = table.replace_schema_metadata({**(table.schema.metadata or {}), **metadata})
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)

@@ -1,0 +1,24 @@
+"""Constant set-point ``qd(t) = q_set`` (CATALOG 2): no excitation, for the no-PE experiments."""
+
+import jax.numpy as jnp
+
+from nnfbctl.pytree import component
+from nnfbctl.references.sinusoid import joint_array
+from nnfbctl.types import ReferenceSample
+
+
+@component
+class SetPoint:
+    value: jnp.ndarray
+
+    @classmethod
+    def create(cls, value=0.0, n_joints=2):
+        return cls(joint_array(value, n_joints))
+
+    @property
+    def n_joints(self):
+        return self.value.shape[-1]
+
+    def __call__(self, t):
+        zero = jnp.zeros_like(self.value)
+        return ReferenceSample(self.value, zero, zero)

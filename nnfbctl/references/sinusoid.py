@@ -1,0 +1,46 @@
+"""Per-joint sinusoid ``qd_i(t) = A_i sin(w_i t + phi_i) + c_i`` (CATALOG 2), derivatives analytic.
+
+Presets: ``lewis`` (qd = (sin t, cos t), 000/002), ``ishihara`` (qd = 0.1 (cos pi t, sin pi t), 003),
+``sin`` (qd = (sin t, sin t), 004).
+"""
+
+import math
+
+import jax.numpy as jnp
+
+from nnfbctl.pytree import component
+from nnfbctl.types import ReferenceSample
+
+
+def joint_array(value, n):
+    return jnp.broadcast_to(jnp.asarray(value, dtype=float), (n,))
+
+
+@component
+class Sinusoid:
+    amplitude: jnp.ndarray
+    frequency: jnp.ndarray
+    phase: jnp.ndarray
+    offset: jnp.ndarray
+
+    @classmethod
+    def create(cls, amplitude=1.0, frequency=1.0, phase=0.0, offset=0.0, n_joints=2):
+        return cls(*(joint_array(v, n_joints) for v in (amplitude, frequency, phase, offset)))
+
+    @classmethod
+    def lewis(cls):
+        return cls.create(phase=(0.0, math.pi / 2))
+
+    @property
+    def n_joints(self):
+        return self.amplitude.shape[-1]
+
+    def __call__(self, t):
+        angle = self.frequency * t + self.phase
+        s, c = jnp.sin(angle), jnp.cos(angle)
+        w = self.frequency
+        return ReferenceSample(
+            qd=self.amplitude * s + self.offset,
+            qd_dot=self.amplitude * w * c,
+            qd_ddot=-self.amplitude * w**2 * s,
+        )

@@ -1,0 +1,73 @@
+"""One experiment from a composed config to its run folder."""
+
+import logging
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from nnfbctl.config.build import build
+from nnfbctl.engine.simulate import simulate
+from nnfbctl.progress import progress_bar
+from nnfbctl.record.metrics import compute_metrics, write_metrics
+from nnfbctl.record.versions import versions
+
+log = logging.getLogger("nnfb")
+
+
+def run_simulation(setup):
+    sim, every = setup.sim, setup.record["every"]
+    if sim["integrator"] == "dop853":
+        from nnfbctl.engine.adaptive import simulate_adaptive
+
+        return simulate_adaptive(setup.plant, setup.controller, setup.reference,
+                                 t_final=sim["t_final"], dt=sim["dt"], every=every,
+                                 rtol=sim["rtol"], atol=sim["atol"])
+    return simulate(setup.plant, setup.controller, setup.reference, t_final=sim["t_final"],
+                    dt=sim["dt"], method=sim["integrator"], every=every, bound=sim["bound"],
+                    progress=progress_bar("simulating", sim["progress"]))
+
+
+def write_outputs(out_dir, traj, setup, cfg, choices):
+    """Write the configured sinks into ``out_dir``; return the metrics."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
+    metrics = compute_metrics(traj, setup.record["final_window"])
+    metrics = {"choices": choices, **metrics}
+    sinks = setup.record["sinks"]
+    if "parquet" in sinks:
+        from nnfbctl.record.parquet import write_timeseries
+
+        write_timeseries(out_dir / "timeseries.parquet", traj, config_yaml, versions())
+    if "rerun" in sinks and traj.n_samples:
+        from nnfbctl.record.rerun_recording import write_recording
+
+        write_recording(out_dir / "recording.rrd", traj, setup.plant, config_yaml,
+                        recording_id=out_dir.name)
+    if "metrics" in sinks:
+        write_metrics(out_dir / "metrics.json", metrics)
+    return metrics
+
+
+def report(out_dir, metrics):
+    status = metrics["status"]
+    joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
+    finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
+    log.info("run folder: %s", out_dir)
+    log.info("status: %s   RMS e (final %s s window): [%s]   compile %.2f s, simulate %.3f s",
+             status, metrics.get("final_window", ""), finals, metrics["compile_seconds"],
+             metrics["simulate_seconds"])
+    if status == "diverged":
+        log.warning("the run diverged at t = %.4g s; its outputs hold the samples up to t = %.4g s",
+                    metrics.get("t_diverged", float("nan")), metrics["t_end"])
+    elif status == "interrupted":
+        log.warning("the run was interrupted; its outputs hold the samples up to t = %.4g s",
+                    metrics["t_end"])
+
+
+def run_experiment(cfg, out_dir, choices=None):
+    setup = build(cfg)
+    traj = run_simulation(setup)
+    metrics = write_outputs(out_dir, traj, setup, cfg, choices or {})
+    report(out_dir, metrics)
+    return metrics

@@ -1,0 +1,20 @@
+"""The small records that pass between components (NamedTuples, hence pytrees)."""
+
+from typing import NamedTuple
+
+import jax
+
+
+class Measurement(NamedTuple):
+    """What the controller sees of a mechanical plant (possibly noisy)."""
+
+    q: jax.Array
+    qdot: jax.Array
+
+
+class ReferenceSample(NamedTuple):
+    """Desired trajectory and its first two derivatives at one time."""
+
+    qd: jax.Array
+    qd_dot: jax.Array
+    qd_ddot: jax.Array
