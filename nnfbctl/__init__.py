@@ -10,9 +10,17 @@ The library is usable without Hydra::
     traj = simulate(TwoLinkArm(), LewisNN.default(n_joints=2), Sinusoid.lewis(), t_final=10.0)
 """
 
-import jax
+from nnfbctl.engine.threads import start_cpu_backend
+
+start_cpu_backend()
+
+import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
+
+from nnfbctl.engine.cache import enable_persistent_cache  # noqa: E402
+
+enable_persistent_cache()
 
 from nnfbctl.engine.simulate import Trajectory, simulate, simulate_batch  # noqa: E402
 

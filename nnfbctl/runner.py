@@ -49,11 +49,19 @@ def write_outputs(out_dir, traj, setup, cfg, choices):
     return metrics
 
 
+def _relative(path):
+    path = Path(path)
+    try:
+        return path.relative_to(Path.cwd())
+    except ValueError:
+        return path
+
+
 def report(out_dir, metrics):
     status = metrics["status"]
     joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
     finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
-    log.info("run folder: %s", out_dir)
+    log.info("run folder: %s", _relative(out_dir))
     log.info("status: %s   RMS e (final %s s window): [%s]   compile %.2f s, simulate %.3f s",
              status, metrics.get("final_window", ""), finals, metrics["compile_seconds"],
              metrics["simulate_seconds"])

@@ -10,10 +10,12 @@ the controller's own quantities (weight norms, ``<name>_hat`` estimates) to scal
 
 import jax.numpy as jnp
 
+from nnfbctl.linalg import mv
+
 NO_STATE = jnp.zeros(0)
 
 
 def tracking_errors(meas, ref, Lam):
     e = ref.qd - meas.q
     edot = ref.qd_dot - meas.qdot
-    return e, edot, edot + Lam @ e
+    return e, edot, edot + mv(Lam, e)

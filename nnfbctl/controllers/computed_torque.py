@@ -11,6 +11,7 @@ stays bounded but does not vanish.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
 
 
@@ -38,7 +39,7 @@ class ComputedTorque:
 
     def control(self, t, meas, ref, z):
         e, edot, _ = tracking_errors(meas, ref, self.Lam)
-        qddot_command = ref.qd_ddot + self.Kv @ edot + self.Kp @ e
+        qddot_command = ref.qd_ddot + mv(self.Kv, edot) + mv(self.Kp, e)
         tau = self.model.inverse_dynamics(meas.q, meas.qdot, qddot_command)
         signals = {}
         if self.log_masses:

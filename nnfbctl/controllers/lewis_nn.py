@@ -19,6 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import tracking_errors
+from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.pytree import component
 
@@ -61,15 +62,15 @@ class LewisNN:
         e, edot, r = tracking_errors(meas, ref, self.Lam)
         x = nn_input(e, edot, ref)
         sigma, s_prime, Vx = sigmoid_layer(V, x)
-        f_hat = W.T @ sigma
+        f_hat = tmv(W, sigma)
         W_norm, V_norm = jnp.linalg.norm(W), jnp.linalg.norm(V)
         Z_norm = jnp.sqrt(W_norm**2 + V_norm**2)
         v = -self.Kz * (Z_norm + self.Zm) * r
-        tau = f_hat + self.Kv @ r - v
+        tau = f_hat + mv(self.Kv, r) - v
 
         r_norm = jnp.linalg.norm(r)
-        sigma_prime_Vx = jnp.concatenate([jnp.zeros(1), s_prime * Vx])
+        sigma_prime_Vx = jnp.pad(s_prime * Vx, (1, 0))
         W_dot = self.F * (jnp.outer(sigma - sigma_prime_Vx, r) - self.kappa * r_norm * W)
-        V_dot = self.G * (jnp.outer(x, s_prime * (W[1:] @ r)) - self.kappa * r_norm * V)
+        V_dot = self.G * (jnp.outer(x, s_prime * mv(W[1:], r)) - self.kappa * r_norm * V)
         signals = {"W_norm": W_norm, "V_norm": V_norm, "nn_output": f_hat}
         return tau, {"W": W_dot, "V": V_dot}, signals

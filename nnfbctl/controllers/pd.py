@@ -8,6 +8,7 @@ adaptive controllers are compared against. The integral of ``e`` is the controll
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
 
 
@@ -30,5 +31,5 @@ class PD:
     def control(self, t, meas, ref, z):
         e, _, r = tracking_errors(meas, ref, self.Lam)
         if self.has_integral:
-            return self.Kv @ r + self.Ki @ z, e, {}
-        return self.Kv @ r, NO_STATE, {}
+            return mv(self.Kv, r) + mv(self.Ki, z), e, {}
+        return mv(self.Kv, r), NO_STATE, {}

@@ -102,7 +102,7 @@ def _compile(kind, fn, *args):
     """Compile ``fn`` for the structure and shapes of ``args`` once per process (and through the
     persistent cache once per machine); return the executable and the seconds it took."""
     leaves, treedef = jax.tree_util.tree_flatten(args)
-    key = (kind, treedef, tuple((np.shape(x), np.result_type(x)) for x in leaves))
+    key = (kind, treedef, tuple((np.shape(x), str(getattr(x, "dtype", type(x)))) for x in leaves))
     if key in _compiled:
         return _compiled[key], 0.0
     start = time.perf_counter()

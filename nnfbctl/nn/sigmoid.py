@@ -9,14 +9,17 @@ augmented Jacobian is zero.
 import jax
 import jax.numpy as jnp
 
+from nnfbctl.linalg import tmv
+
 
 def sigmoid_layer(V, x):
     """Return ``(sigma_aug, s_prime, Vx)``: the (L+1,) augmented output, the (L,) Jacobian diagonal
     and the (L,) pre-activation ``V^T x``."""
-    Vx = V.T @ x
+    Vx = tmv(V, x)
     s = jax.nn.sigmoid(Vx)
-    return jnp.concatenate([jnp.ones(1), s]), s * (1.0 - s), Vx
+    return with_bias(s), s * (1.0 - s), Vx
 
 
 def with_bias(x):
-    return jnp.concatenate([jnp.ones(1), x])
+    """``[1, x]`` (as a pad, which XLA fuses where a concatenate would be a separate call)."""
+    return jnp.pad(x, (1, 0), constant_values=1.0)

@@ -2,6 +2,8 @@
 
 import jax.numpy as jnp
 
+from nnfbctl.linalg import mv
+
 
 def solve_inertia(M, b):
     """``M^{-1} b`` for the symmetric positive definite inertia matrix (closed form for 2 x 2)."""
@@ -16,12 +18,12 @@ class RigidBodyModel:
 
     def forward_dynamics(self, q, qdot, tau):
         """``qddot = M^{-1} (tau - Vm qdot - G - F)``."""
-        rhs = tau - self.Vm(q, qdot) @ qdot - self.G(q) - self.F(qdot)
+        rhs = tau - mv(self.Vm(q, qdot), qdot) - self.G(q) - self.F(qdot)
         return solve_inertia(self.M(q), rhs)
 
     def inverse_dynamics(self, q, qdot, qddot):
         """``tau = M qddot + Vm qdot + G + F``."""
-        return self.M(q) @ qddot + self.Vm(q, qdot) @ qdot + self.G(q) + self.F(qdot)
+        return mv(self.M(q), qddot) + mv(self.Vm(q, qdot), qdot) + self.G(q) + self.F(qdot)
 
     def kinetic_energy(self, q, qdot):
         return 0.5 * qdot @ self.M(q) @ qdot

@@ -1,0 +1,25 @@
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import jax.numpy as jnp
+import pytest
+
+import nnfbctl  # noqa: F401  (x64, compilation cache)
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def eye2():
+    return jnp.eye(2)
+
+
+def nnfb(*args, cwd, env=None, timeout=300):
+    """Run the installed ``nnfb`` command in ``cwd``; return the CompletedProcess."""
+    exe = Path(sys.executable).with_name("nnfb")
+    full_env = {**os.environ, "HYDRA_FULL_ERROR": "", **(env or {})}
+    full_env.pop("HYDRA_FULL_ERROR")
+    return subprocess.run([str(exe), *args], cwd=cwd, env=full_env, capture_output=True,
+                          text=True, timeout=timeout)

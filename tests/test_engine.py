@@ -1,0 +1,93 @@
+"""Numerics of the engine: convergence order, agreement with an adaptive solver, vmap,
+divergence and interruption."""
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from nnfbctl import simulate, simulate_batch
+from nnfbctl.controllers.lewis_nn import LewisNN
+from nnfbctl.controllers.pd import PD
+from nnfbctl.engine.adaptive import simulate_adaptive
+from nnfbctl.plants.twolink import TwoLinkArm
+from nnfbctl.references.sinusoid import Sinusoid
+
+
+def _final_q(dt, t_final=2.0):
+    plant = TwoLinkArm.create(q0=(0.2, -0.1))
+    traj = simulate(plant, PD.create(20 * jnp.eye(2), 5 * jnp.eye(2)), Sinusoid.lewis(),
+                    t_final=t_final, dt=dt, every=1)
+    return traj["q"][-1]
+
+
+def test_rk4_is_fourth_order():
+    reference = _final_q(2.5e-4)
+    err = [np.max(np.abs(_final_q(dt) - reference)) for dt in (4e-3, 2e-3)]
+    assert 12 < err[0] / err[1] < 20
+
+
+def test_euler_is_first_order():
+    plant = TwoLinkArm.create(q0=(0.2, -0.1))
+    ctrl = PD.create(20 * jnp.eye(2), 5 * jnp.eye(2))
+    run = lambda dt: simulate(plant, ctrl, Sinusoid.lewis(), t_final=1.0, dt=dt, every=1,
+                              method="euler")["q"][-1]
+    reference = _final_q(1e-3, t_final=1.0)
+    ratio = np.max(np.abs(run(2e-3) - reference)) / np.max(np.abs(run(1e-3) - reference))
+    assert 1.8 < ratio < 2.2
+
+
+def test_rk4_agrees_with_adaptive_solver():
+    plant, ref = TwoLinkArm.create(), Sinusoid.lewis()
+    ctrl = LewisNN.create(20 * jnp.eye(2), 5 * jnp.eye(2))
+    fixed = simulate(plant, ctrl, ref, t_final=5.0, dt=1e-3, every=10)
+    adaptive = simulate_adaptive(plant, ctrl, ref, t_final=5.0, dt=1e-3, every=10,
+                                 rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(adaptive.t, fixed.t, atol=1e-12)
+    assert np.max(np.abs(fixed["q"] - adaptive["q"])) < 1e-6
+    assert np.max(np.abs(fixed["W_norm"] - adaptive["W_norm"])) < 1e-5
+
+
+def test_vmapped_members_equal_single_runs():
+    plant, ref = TwoLinkArm.create(), Sinusoid.lewis()
+    gains = [10.0, 20.0, 40.0]
+    members = [LewisNN.create(kv * jnp.eye(2), 5 * jnp.eye(2), seed=i) for i, kv in
+               enumerate(gains)]
+    plants = [TwoLinkArm.create(m2=m) for m in (2.3, 2.0, 2.6)]
+    batch = simulate_batch(plants, members, [ref] * 3, t_final=2.0)
+    for p, member, traj in zip(plants, members, batch):
+        alone = simulate(p, member, ref, t_final=2.0)
+        for name in ("q", "tau", "W_norm", "V_norm"):
+            np.testing.assert_allclose(traj[name], alone[name], rtol=1e-10, atol=1e-12)
+
+
+def test_divergence_is_detected_and_the_run_cut():
+    plant = TwoLinkArm.create()
+    unstable = PD.create(4000 * jnp.eye(2), 5 * jnp.eye(2))
+    traj = simulate(plant, unstable, Sinusoid.lewis(), t_final=5.0, dt=1e-2, every=1,
+                    method="euler")
+    assert traj.status == "diverged"
+    assert 0 < traj.t_diverged < 5.0
+    assert traj.t[-1] < traj.t_diverged
+    assert np.all(np.isfinite(traj["q"]))
+
+
+def test_interrupted_run_keeps_finished_segments():
+    def interrupt_after_first(done, total):
+        if done == 1:
+            raise KeyboardInterrupt
+
+    traj = simulate(TwoLinkArm.create(), PD.create(20 * jnp.eye(2), 5 * jnp.eye(2)),
+                    Sinusoid.lewis(), t_final=20.0, every=10, progress=interrupt_after_first)
+    assert traj.status == "interrupted"
+    assert 0 < traj.n_samples < 2001
+    assert np.all(np.isfinite(traj["q"]))
+
+
+@pytest.mark.parametrize("t_final,dt,every,match", [
+    (1.0005, 1e-3, 1, "whole multiple"),
+    (1.0, 1e-3, 7, "must divide"),
+])
+def test_step_plan_is_checked(t_final, dt, every, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(TwoLinkArm.create(), PD.create(jnp.eye(2), jnp.eye(2)), Sinusoid.lewis(),
+                 t_final=t_final, dt=dt, every=every)
