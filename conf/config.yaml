@@ -11,6 +11,22 @@ defaults:
   - experiment: null
 
 hydra:
+  help:
+    app_name: nnfb run
+    template: |-
+      nnfb run: simulate one closed-loop experiment and write its run folder
+      (timeseries.parquet, recording.rrd, metrics.json).
+
+      Usage:  nnfb run [group=option ...] [key=value ...]
+              nnfb run -m key=a,b,c ...        (a sweep, one run folder per member)
+              nnfb run experiment=NAME         (a reproduced figure or claim, see: nnfb list experiment)
+              nnfb run --cfg job               (print the composed config and exit)
+
+      == Configuration groups (nnfb list GROUP describes the options) ==
+      $APP_CONFIG_GROUPS
+
+      == Config (override any key: key=value) ==
+      $CONFIG
   run:
     dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}
   sweep:

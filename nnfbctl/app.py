@@ -1,14 +1,24 @@
 """``nnfb run``: the Hydra application."""
 
+import shutil
+from pathlib import Path
+
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
 from nnfbctl.config.schema import register
+from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import run_and_report
 from nnfbctl.paths import CONF_DIR
 
 register()
+
+
+def discard_if_empty(out_dir):
+    """A refused run leaves no folder behind (it holds nothing but Hydra's own files)."""
+    if out_dir.is_dir() and {p.name for p in out_dir.iterdir()} <= {".hydra", "app.log"}:
+        shutil.rmtree(out_dir)
 
 
 def task(cfg):
@@ -16,10 +26,16 @@ def task(cfg):
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
     from nnfbctl.runner import run_experiment
 
-    if hc.mode == RunMode.RUN:
-        metrics = run_and_report(lambda: run_experiment(cfg, hc.runtime.output_dir, choices))
-    else:
-        metrics = run_experiment(cfg, hc.runtime.output_dir, choices=choices)
+    out_dir = Path(hc.runtime.output_dir)
+
+    def run():
+        try:
+            return run_experiment(cfg, out_dir, choices=choices)
+        except ConfigError:
+            discard_if_empty(out_dir)
+            raise
+
+    metrics = run_and_report(run) if hc.mode == RunMode.RUN else run()
     objective = cfg.get("objective")
     return metrics.get(objective) if objective else metrics
 

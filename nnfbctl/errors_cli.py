@@ -27,6 +27,14 @@ def one_line(ex):
     if isinstance(ex, MissingConfigException) and ex.options is not None:
         missing = (ex.missing_cfg_file or "").replace("/", "=", 1)
         return f"{missing}: no such option; available: {', '.join(sorted(ex.options))}"
+    text = f"{ex} {ex.__cause__ or ''}"
+    missing_key = re.search(r"Could not override '([^']+)'", text)
+    if missing_key:
+        return (f"{missing_key.group(1)}: no such key (nnfb run --cfg job shows the keys; "
+                f"+{missing_key.group(1)}=... adds one)")
+    bad_value = re.search(r"Error merging override (\S+)\s*\n?(.*)", text)
+    if bad_value and ex.__cause__ is not None:
+        return f"{bad_value.group(1)}: {str(ex.__cause__).splitlines()[0]}"
     parts = []
     for piece in (ex, ex.__cause__):
         if piece is None:

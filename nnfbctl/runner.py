@@ -62,8 +62,9 @@ def report(out_dir, metrics):
     joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
     finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
     log.info("run folder: %s", _relative(out_dir))
-    log.info("status: %s   RMS e (final %s s window): [%s]   compile %.2f s, simulate %.3f s",
-             status, metrics.get("final_window", ""), finals, metrics["compile_seconds"],
+    window = min(metrics["final_window"], metrics["t_end"])
+    log.info("status: %s   RMS e over the last %.3g s: [%s]   compile %.2f s, simulate %.3f s",
+             status, window, finals, metrics["compile_seconds"],
              metrics["simulate_seconds"])
     if status == "diverged":
         log.warning("the run diverged at t = %.4g s; its outputs hold the samples up to t = %.4g s",

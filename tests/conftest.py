@@ -19,7 +19,7 @@ def eye2():
 def nnfb(*args, cwd, env=None, timeout=300):
     """Run the installed ``nnfb`` command in ``cwd``; return the CompletedProcess."""
     exe = Path(sys.executable).with_name("nnfb")
-    full_env = {**os.environ, "HYDRA_FULL_ERROR": "", **(env or {})}
-    full_env.pop("HYDRA_FULL_ERROR")
+    full_env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    full_env.update(env or {})
     return subprocess.run([str(exe), *args], cwd=cwd, env=full_env, capture_output=True,
                           text=True, timeout=timeout)

@@ -1,6 +1,6 @@
 # Only metrics.json (large sweeps)
 defaults:
-  - record_schema
+  - /schema/record@_here_
   - _self_
 every: 10
 final_window: 5.0

@@ -1,6 +1,6 @@
 # Fixed-step forward Euler, dt = 0.1 ms
 defaults:
-  - sim_schema
+  - /schema/sim@_here_
   - _self_
 integrator: euler
 dt: 0.0001

@@ -43,6 +43,6 @@ class GainsSchema:
 
 def register():
     cs = ConfigStore.instance()
-    cs.store(group="sim", name="sim_schema", node=SimSchema)
-    cs.store(group="record", name="record_schema", node=RecordSchema)
-    cs.store(group="gains", name="gains_schema", node=GainsSchema)
+    cs.store(group="schema", name="sim", node=SimSchema)
+    cs.store(group="schema", name="record", node=RecordSchema)
+    cs.store(group="schema", name="gains", node=GainsSchema)

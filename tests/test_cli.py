@@ -1,0 +1,172 @@
+"""The command line end to end, in temporary folders."""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from conftest import nnfb
+
+
+@pytest.fixture(scope="module")
+def single_run(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("run")
+    result = nnfb("run", "sim.t_final=2", "hydra.run.dir=outputs/one", cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    return cwd, cwd / "outputs" / "one", result
+
+
+def test_run_writes_the_three_files(single_run):
+    _, run, result = single_run
+    assert {"timeseries.parquet", "recording.rrd", "metrics.json"} <= {p.name for p in
+                                                                      run.iterdir()}
+    assert "run folder: outputs/one" in result.stdout + result.stderr
+    assert not list(run.glob(".*.tmp-*")), "temporary files left behind"
+
+
+def test_parquet_has_columns_samples_and_config(single_run):
+    _, run, _ = single_run
+    table = pq.read_table(run / "timeseries.parquet")
+    expected = {"t", "q_1", "q_2", "qdot_1", "qdot_2", "qd_1", "qd_2", "e_1", "e_2", "r_1", "r_2",
+                "tau_1", "tau_2", "W_norm", "V_norm"}
+    assert expected <= set(table.column_names)
+    assert table.num_rows == 2.0 / 1e-3 / 10 + 1
+    t = table.column("t").to_numpy()
+    np.testing.assert_allclose(np.diff(t), 0.01, atol=1e-12)
+    e = table.column("e_1").to_numpy()
+    qd, q = table.column("qd_1").to_numpy(), table.column("q_1").to_numpy()
+    np.testing.assert_allclose(e, qd - q, atol=1e-12)
+    meta = table.schema.metadata
+    assert b"twolink" in meta[b"nnfb.config"] and b"t_final: 2" in meta[b"nnfb.config"]
+    assert json.loads(meta[b"nnfb.versions"])["jax"]
+
+
+def test_metrics_match_the_timeseries(single_run):
+    _, run, _ = single_run
+    metrics = json.loads((run / "metrics.json").read_text())
+    table = pq.read_table(run / "timeseries.parquet")
+    e1 = table.column("e_1").to_numpy()
+    assert metrics["status"] == "ok"
+    assert metrics["rms_e_1"] == pytest.approx(np.sqrt(np.mean(e1**2)), rel=1e-12)
+    assert metrics["choices"]["controller"] == "nn"
+    assert metrics["final_W_norm"] > 0 and metrics["simulate_seconds"] > 0
+
+
+def test_recording_reads_back_with_entities_and_counts(single_run):
+    from rerun.chunk import RrdReader
+
+    _, run, _ = single_run
+    rows = {}
+    for chunk in RrdReader(str(run / "recording.rrd")).stream():
+        if not chunk.is_static:
+            rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
+    for entity in ("/joint_1/actual", "/joint_1/desired", "/joint_2/actual", "/error/e",
+                   "/error/r", "/tau", "/learning/W_norm", "/learning/V_norm", "/arm/links"):
+        assert rows.get(entity) == 201, (entity, rows)
+    reader = RrdReader(str(run / "recording.rrd"))
+    assert reader.blueprints(), "no default blueprint"
+
+
+def test_multirun_makes_one_folder_per_member(tmp_path):
+    result = nnfb("run", "-m", "controller=pd,nn", "sim.t_final=1", "record.sinks=[metrics]",
+                  "hydra.sweep.dir=multirun/sweep", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    folders = sorted(p for p in (tmp_path / "multirun" / "sweep").iterdir() if p.is_dir())
+    assert [p.name for p in folders] == ["0", "1"]
+    controllers = [json.loads((p / "metrics.json").read_text())["choices"]["controller"]
+                   for p in folders]
+    assert controllers == ["pd", "nn"]
+
+
+@pytest.mark.parametrize("override,message", [
+    ("controller=foo", "controller=foo: no such option; available: ct, ct_approx, nn, pd"),
+    ("plant.m3=1", "plant.m3: no such key"),
+    ("sim.dt=abc", "sim.dt=abc: Value 'abc' of type 'str' could not be converted to Float"),
+    ("controller.hidden=abc", "controller.hidden: must be a number"),
+    ("+controller.foo=1", "controller.foo: unknown key; allowed: hidden"),
+    ("plant.m1=-1", "plant.m1: must be > 0, got -1"),
+    ("sim.dt=0", "sim.dt: must be > 0"),
+    ("sim.t_final=-1", "sim.t_final: must be > 0"),
+    ("gains.Kv=-5", "gains.Kv: must be symmetric positive definite"),
+    ("gains.Lam=[[1,2],[2,1]]", "gains.Lam: must be symmetric positive definite"),
+    ("controller._target_=os.system", "controller._target_: 'os.system' is refused"),
+    ("record.sinks=[csv]", "record.sinks: unknown sink 'csv'"),
+    ("sim.integrator=rk45", "sim.integrator: must be one of"),
+])
+def test_bad_input_gets_one_line_and_nonzero_exit(tmp_path, override, message):
+    result = nnfb("run", override, cwd=tmp_path)
+    assert result.returncode != 0
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert lines == [lines[0]] and lines[0].startswith("nnfb: error: "), result.stderr
+    assert message in lines[0]
+    assert "Traceback" not in result.stderr + result.stdout
+    assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").glob("*/*"))
+
+
+def test_full_error_shows_the_traceback(tmp_path):
+    result = nnfb("run", "plant.m1=-1", cwd=tmp_path, env={"HYDRA_FULL_ERROR": "1"})
+    assert result.returncode != 0 and "Traceback" in result.stderr
+
+
+def test_target_outside_package_refused_in_an_experiment_file(tmp_path):
+    import shutil
+
+    from nnfbctl.paths import EXPERIMENTS_DIR
+
+    evil = EXPERIMENTS_DIR / "_test_evil.yaml"
+    evil.write_text("# @package _global_\nplant:\n  _target_: os.system\n")
+    try:
+        result = nnfb("run", "experiment=_test_evil", cwd=tmp_path)
+    finally:
+        evil.unlink()
+    assert result.returncode != 0
+    assert "plant._target_: 'os.system' is refused" in result.stderr
+    shutil.rmtree(tmp_path / "outputs", ignore_errors=True)
+
+
+def test_cfg_job_and_help(tmp_path):
+    cfg = nnfb("run", "--cfg", "job", "controller=pd", cwd=tmp_path)
+    assert cfg.returncode == 0 and "nnfbctl.controllers.pd.PD.create" in cfg.stdout
+    help_text = nnfb("run", "--help", cwd=tmp_path)
+    assert help_text.returncode == 0
+    assert "controller: ct, ct_approx, nn, pd" in help_text.stdout
+
+
+def test_list_ls_show_and_view_of_a_missing_run(single_run):
+    cwd, run, _ = single_run
+    listing = nnfb("list", "controller", cwd=cwd)
+    assert listing.returncode == 0 and "nn " in listing.stdout and "002 Table 1" in listing.stdout
+    ls = nnfb("ls", cwd=cwd)
+    assert ls.returncode == 0
+    row = next(line for line in ls.stdout.splitlines() if "outputs/one" in line)
+    assert row.split()[1:4] == ["twolink", "nn", "ok"]
+    show = nnfb("show", "outputs/one", cwd=cwd)
+    assert show.returncode == 0 and "t_final: 2" in show.stdout and '"status": "ok"' in show.stdout
+    for command in ("show", "view"):
+        missing = nnfb(command, "no-such-run", cwd=cwd)
+        assert missing.returncode == 2
+        assert "no run folder 'no-such-run'" in missing.stderr
+
+
+def test_view_serves_web_viewer_on_loopback_only(single_run, monkeypatch):
+    from nnfbctl.viewer import web_command
+
+    cmd = web_command("rerun", Path("x.rrd"), 9090)
+    assert cmd[cmd.index("--bind") + 1] == "127.0.0.1"
+
+
+def test_bash_completion_completes_run_overrides(tmp_path):
+    script = nnfb("-sc", "install=bash", cwd=tmp_path).stdout
+    assert "complete -o nospace -o default -F hydra_bash_completion nnfb" in script
+    bin_dir = str(Path(os.sys.executable).parent)
+    probe = (f'export PATH="{bin_dir}:$PATH"; eval "$(nnfb -sc install=bash)"; '
+             'COMP_LINE="nnfb run plant="; COMP_POINT=${#COMP_LINE}; COMP_CWORD=2; '
+             'hydra_bash_completion; echo "${COMPREPLY[@]}"')
+    out = subprocess.run(["bash", "-c", probe], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=120)
+    assert "plant=twolink" in out.stdout, out.stderr
+    first = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb "})
+    assert first.stdout.split() == ["run", "view", "ls", "show", "list"]
