@@ -1,0 +1,100 @@
+"""``make bench``: speed report of the engine, every ratio measured in this one run.
+
+W1: twolink + nn, reference lewis, T = 10 s, RK4 dt = 1 ms (the foundation's workload).
+Printed: warm simulate time (median), compile time (persistent cache off), cold end-to-end
+``nnfb run`` in a fresh process with a warm persistent cache, and the warm time against scipy
+``solve_ivp`` (RK45, rtol 1e-8) on the same closed loop.
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET_WARM = 0.05
+TARGET_COLD = 3.0
+
+
+def w1_components():
+    import jax.numpy as jnp
+
+    from nnfbctl.controllers.lewis_nn import LewisNN
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    eye = jnp.eye(2)
+    return TwoLinkArm.create(), LewisNN.create(20 * eye, 5 * eye), Sinusoid.lewis()
+
+
+def bench_w1(repeats):
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from nnfbctl import simulate
+    from nnfbctl.engine.adaptive import flat_right_hand_side
+
+    plant, controller, reference = w1_components()
+    first = simulate(plant, controller, reference, t_final=10.0, dt=1e-3)
+    warm = [simulate(plant, controller, reference, t_final=10.0, dt=1e-3).simulate_seconds
+            for _ in range(repeats)]
+    f, y0, _ = flat_right_hand_side(plant, controller, reference)
+    f(0.0, y0).block_until_ready()
+    ivp = []
+    for _ in range(3):
+        start = time.perf_counter()
+        sol = solve_ivp(lambda t, y: np.asarray(f(t, y)), (0.0, 10.0), np.asarray(y0),
+                        method="RK45", rtol=1e-8, atol=1e-8)
+        ivp.append(time.perf_counter() - start)
+    assert sol.success
+    return {"compile": first.compile_seconds, "warm": statistics.median(warm),
+            "warm_min": min(warm), "solve_ivp": statistics.median(ivp), "nfev": sol.nfev}
+
+
+def bench_cold(repeats):
+    exe = Path(sys.executable).with_name("nnfb")
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats + 1):  # the first fills the persistent cache
+            start = time.perf_counter()
+            subprocess.run([str(exe), "run", f"hydra.run.dir=out/{i}"], cwd=tmp, check=True,
+                           capture_output=True)
+            times.append(time.perf_counter() - start)
+    return {"cold_first": times[0], "cold": statistics.median(times[1:])}
+
+
+def line(name, value, unit="s", target=None, note=""):
+    verdict = ""
+    if target is not None:
+        verdict = f"target <= {target:g} {unit}: " + ("met" if value <= target else "NOT met")
+    print(f"  {name:<44} {value:10.4f} {unit:<3} {verdict} {note}".rstrip())
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="make bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7)
+    args = parser.parse_args(argv)
+    print("nnfb benchmark (one run; ratios use numbers measured here)")
+    print(f"  machine: {os.cpu_count()} CPUs, python {sys.version.split()[0]}")
+    w1 = bench_w1(args.repeats)
+    cold = bench_cold(3)
+    print("W1: twolink + nn, reference lewis, T = 10 s, RK4 dt = 1 ms")
+    line("compile (persistent cache off)", w1["compile"])
+    line("warm simulate (median)", w1["warm"], target=TARGET_WARM,
+         note=f"(best {w1['warm_min']:.4f} s)")
+    line("scipy solve_ivp RK45 rtol 1e-8, same loop", w1["solve_ivp"],
+         note=f"({w1['nfev']} evaluations)")
+    line("ratio warm / solve_ivp", w1["warm"] / w1["solve_ivp"], unit="x")
+    line("cold end-to-end nnfb run, first (fills cache)", cold["cold_first"])
+    line("cold end-to-end nnfb run, warm cache (median)", cold["cold"], target=TARGET_COLD)
+    return 0
+
+
+if __name__ == "__main__":
+    import jax
+
+    jax.config.update("jax_enable_compilation_cache", False)  # this process measures compiling
+    sys.exit(main())
