@@ -12,6 +12,7 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, tracking_errors
 from nnfbctl.linalg import mv
+from nnfbctl.plants.twolink import MASSES
 from nnfbctl.pytree import component, static
 
 
@@ -43,5 +44,5 @@ class ComputedTorque:
         tau = self.model.inverse_dynamics(meas.q, meas.qdot, qddot_command)
         signals = {}
         if self.log_masses:
-            signals = {f"{name}_hat": m for name, m in zip(self.model.mass_names, self.model.masses)}
+            signals = {f"{name}_hat": getattr(self.model, name) for name in MASSES}
         return tau, NO_STATE, signals

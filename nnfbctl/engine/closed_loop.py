@@ -5,7 +5,6 @@ import jax
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import tracking_errors
-from nnfbctl.types import Measurement
 
 
 def initial_state(plant, controller):
@@ -21,18 +20,13 @@ def right_hand_side(plant, controller, reference):
     return rhs
 
 
-def true_measurement(plant, x):
-    n = plant.n_joints
-    return Measurement(x[:n], x[n:2 * n])
-
-
 def sample_signals(plant, controller, reference, t, state):
     """Signals logged at time ``t``: errors from the true state, ``tau`` as the controller
     computed it from its (possibly noisy) measurement, and the controller's own signals."""
     x, z = state
     ref = reference(t)
     tau, _, own = controller.control(t, plant.measure(t, x), ref, z)
-    true = true_measurement(plant, x)
+    true = plant.true_measurement(x)
     e, _, r = tracking_errors(true, ref, controller.Lam)
     return {"q": true.q, "qdot": true.qdot, "qd": ref.qd, "e": e, "r": r, "tau": tau, **own}
 
