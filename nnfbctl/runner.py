@@ -8,6 +8,7 @@ from omegaconf import OmegaConf
 from nnfbctl.config.build import build
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.progress import progress_bar
+from nnfbctl.record.diagnostics import add_pe_level
 from nnfbctl.record.metrics import compute_metrics, write_metrics
 from nnfbctl.record.versions import versions
 
@@ -32,8 +33,12 @@ def write_outputs(out_dir, traj, setup, cfg, choices):
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
+    add_pe_level(traj, setup.record["pe_window"])
     metrics = compute_metrics(traj, setup.record["final_window"])
     metrics = {"choices": choices, **metrics}
+    if hasattr(setup.controller, "report"):
+        metrics.update(setup.controller.report(setup.plant, setup.reference,
+                                               setup.sim["t_final"]))
     sinks = setup.record["sinks"]
     if "parquet" in sinks:
         from nnfbctl.record.parquet import write_timeseries

@@ -127,6 +127,7 @@ def check_record(record, t_final):
     if record["every"] < 1:
         raise ConfigError("record.every", f"must be an integer >= 1, got {record['every']}")
     require_positive("record.final_window", record["final_window"])
+    require_positive("record.pe_window", record["pe_window"])
     unknown = [s for s in record["sinks"] if s not in SINKS]
     if unknown:
         raise ConfigError("record.sinks", f"unknown sink {unknown[0]!r}; allowed: {list(SINKS)}")

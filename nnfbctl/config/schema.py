@@ -30,6 +30,7 @@ class SimSchema:
 class RecordSchema:
     every: int = 10  # log every N integrator steps
     final_window: float = 5.0  # seconds at the end over which final metrics are taken
+    pe_window: float = 2.0  # sliding window of the persistence-of-excitation level
     sinks: list[str] = field(default_factory=lambda: list(SINKS))
 
 

@@ -1,21 +1,77 @@
 """What the tracking controllers share: the error signals of CATALOG's conventions.
 
-``e = qd - q``, ``edot = qd_dot - qdot``, ``r = edot + Lam e`` (002 eq. 3).
+``e = qd - q``, ``edot = qd_dot - qdot``, ``r = edot + Lam e`` (002 eq. 3), and the Slotine-Li
+signals ``zeta1 = qd'' + Lam edot``, ``zeta2 = qd' + Lam e`` with which the function every
+controller of the sources estimates reads ``f = M zeta1 + Vm zeta2 + G + F`` (002 eq. 21).
 
 A controller is a pytree with ``Lam`` (every tracking controller defines its filtered error),
 ``initial_state()`` returning its ODE state (adaptive weights, estimates; an empty array when it
 has none) and ``control(t, meas, ref, z) -> (tau, zdot, signals)`` where ``signals`` maps names of
-the controller's own quantities (weight norms, ``<name>_hat`` estimates) to scalars or vectors.
+the controller's own quantities (weight norms, ``<name>_hat`` estimates) to arrays. Optional:
+
+* ``uses_acceleration = True`` and ``adapt(t, meas, ref, z, qddot) -> zdot`` for laws that need
+  the joint acceleration (Craig's adaptive computed torque, the modeling-error law);
+* ``diagnostics(plant, t, meas, ref, z) -> signals`` for quantities that need the truth
+  (Lyapunov function, parameter error), logged but never fed back;
+* ``report(plant, reference, t_final) -> dict`` for numbers stored in ``metrics.json``.
 """
 
-import jax.numpy as jnp
+from typing import NamedTuple
 
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl.errors import ConfigError, gain_matrix
 from nnfbctl.linalg import mv
 
 NO_STATE = jnp.zeros(0)
+
+
+class Errors(NamedTuple):
+    e: jnp.ndarray
+    edot: jnp.ndarray
+    r: jnp.ndarray
+    zeta1: jnp.ndarray
+    zeta2: jnp.ndarray
 
 
 def tracking_errors(meas, ref, Lam):
     e = ref.qd - meas.q
     edot = ref.qd_dot - meas.qdot
     return e, edot, edot + mv(Lam, e)
+
+
+def filtered_errors(meas, ref, Lam):
+    e, edot, r = tracking_errors(meas, ref, Lam)
+    return Errors(e, edot, r, ref.qd_ddot + mv(Lam, edot), ref.qd_dot + mv(Lam, e))
+
+
+def estimate_signals(names, theta):
+    """``{<name>_hat: estimate}`` for logging."""
+    return {f"{name}_hat": theta[i] for i, name in enumerate(names)}
+
+
+def parameter_vector(key, value, names):
+    """Initial estimates: a scalar for all, or one value per parameter."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(len(names), float(arr))
+    if arr.shape != (len(names),):
+        raise ConfigError(key, f"needs one value per parameter {list(names)}, got {value}")
+    return jnp.asarray(arr)
+
+
+def nominal_model(model, nominal):
+    """The plant's model with the parameters named in ``nominal`` replaced."""
+    if not nominal:
+        return model
+    known = set(model.parameter_names(True))
+    for name in nominal:
+        if name not in known:
+            raise ConfigError(f"nominal.{name}", f"not a parameter of the plant; allowed: "
+                              f"{', '.join(sorted(known))}")
+    return model.with_parameters(tuple(nominal), tuple(nominal.values()))
+
+
+def adaptation_gain(key, value, p):
+    return jnp.asarray(gain_matrix(key, value, p))

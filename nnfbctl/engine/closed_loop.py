@@ -12,10 +12,16 @@ def initial_state(plant, controller):
 
 
 def right_hand_side(plant, controller, reference):
+    uses_acceleration = getattr(controller, "uses_acceleration", False)
+
     def rhs(t, state):
         x, z = state
-        tau, z_dot, _ = controller.control(t, plant.measure(t, x), reference(t), z)
-        return plant.dynamics(t, x, tau), z_dot
+        meas, ref = plant.measure(t, x), reference(t)
+        tau, z_dot, _ = controller.control(t, meas, ref, z)
+        x_dot = plant.dynamics(t, x, tau)
+        if uses_acceleration:
+            z_dot = controller.adapt(t, meas, ref, z, plant.acceleration(x_dot))
+        return x_dot, z_dot
 
     return rhs
 
@@ -28,6 +34,8 @@ def sample_signals(plant, controller, reference, t, state):
     tau, _, own = controller.control(t, plant.measure(t, x), ref, z)
     true = plant.true_measurement(x)
     e, _, r = tracking_errors(true, ref, controller.Lam)
+    if hasattr(controller, "diagnostics"):
+        own = {**own, **controller.diagnostics(plant, t, true, ref, z)}
     return {"q": true.q, "qdot": true.qdot, "qd": ref.qd, "e": e, "r": r, "tau": tau, **own}
 
 

@@ -72,10 +72,12 @@ def _segment(components, carry, dt, bound, *, blocks, every, method):
     plant, controller, reference = components
     rhs = closed_loop.right_hand_side(plant, controller, reference)
     step = STEPPERS[method]
+    after_step = getattr(controller, "after_step", None)
 
     def inner(c, _):
         k, y = c
-        return (k + 1, step(rhs, k * dt, y, dt)), None
+        x, z = step(rhs, k * dt, y, dt)
+        return (k + 1, (x, z if after_step is None else after_step(z))), None
 
     def block(c, _):
         k, y, alive, k_dead = c

@@ -5,6 +5,7 @@ import json
 import numpy as np
 
 from nnfbctl.record.atomic import atomic_path
+from nnfbctl.record.diagnostics import pe_metrics
 
 
 def _rms(x, axis=0):
@@ -35,10 +36,14 @@ def compute_metrics(traj, final_window):
             if name.endswith("_norm"):
                 m[f"final_{name}"] = float(values[-1])
                 m[f"max_{name}"] = float(np.max(values))
+            elif name in ("lyapunov", "param_error_norm"):
+                m[f"initial_{name}"] = float(values[0])
+                m[f"final_{name}"] = float(values[-1])
             elif name.endswith("_hat"):
                 final = np.atleast_1d(values[-1])
                 for i, v in enumerate(final):
                     m[f"final_{name}" + (f"_{i + 1}" if final.size > 1 else "")] = float(v)
+    m.update(pe_metrics(traj))
     m["compile_seconds"] = traj.compile_seconds
     m["simulate_seconds"] = traj.simulate_seconds
     return m

@@ -13,7 +13,15 @@ from nnfbctl.types import ReferenceSample
 
 
 def joint_array(value, n):
-    return jnp.broadcast_to(jnp.asarray(value, dtype=float), (n,))
+    """A per-joint parameter: a scalar is used for every joint; a list gives one value per joint
+    and, for a plant with fewer joints, its first ``n`` entries are used (so the two-joint
+    presets drive a one-DOF plant with their first joint's signal)."""
+    arr = jnp.asarray(value, dtype=float)
+    if arr.ndim == 1 and arr.shape[0] > n:
+        arr = arr[:n]
+    if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] not in (1, n)):
+        raise ValueError(f"a per-joint value must be a scalar or a list of {n}, got {value}")
+    return jnp.broadcast_to(arr, (n,))
 
 
 @component

@@ -1,0 +1,2 @@
+# Feedback linearization with known f, tau = f(x) + Kv r (000)
+_target_: nnfbctl.controllers.feedback_linearization.FeedbackLinearization.create

@@ -1,0 +1,18 @@
+# @package _global_
+# 003 Fig. 5: the modeling-error-driven adaptive controller against the conventional (Slotine-Li)
+# adaptive controller on qd = 0.1 (cos pi t, sin pi t), 10 s, m_hat(0) = 0, with the same PD part
+# (Kp = Kv Lam = 100, Kv = 70, which satisfies the gain condition of 003 Theorem 1). Runs both as a
+# sweep; the sweep's summary.parquet compares their errors and estimates.
+defaults:
+  - override /reference: ishihara
+gains:
+  Kv: 70.0
+  Lam: 1.4285714285714286
+  Kp: 100.0
+sim:
+  t_final: 10.0
+hydra:
+  mode: MULTIRUN
+  sweeper:
+    params:
+      controller: modeling_error,slotine_li

@@ -1,0 +1,123 @@
+"""Modeling-error-driven adaptive controller (Ishihara, Al-Ali, Adami, Kulkarni, Nguyen,
+AIAA 2009-1974; 003 eqs. 7, 8, 12 and Theorem 1).
+
+    tau = tau_fb + H^T(x) theta,   tau_fb = Kp e + Kv e'
+    theta' = gamma H(x) (M(q) e'' + tau_fb)  [ - h ||z|| theta ]      (e-modification, z = [e; e'])
+
+``H^T theta* = M(q) qd'' + Vm(q, qdot) qdot + G(q)`` (003 eq. 9): the regressor at
+``zeta1 = qd''``, ``zeta2 = qdot``. ``M`` is known (003 Section V); the training signal
+``M e'' + tau_fb`` equals the modeling error ``H^T theta~`` (003 eq. 10) and needs the measured
+acceleration.
+
+The gain condition of Theorem 1 (003 eq. 19), for ``Kv = kappa_v I``::
+
+    kappa_v > C_V ||qd'|| + sqrt(C_V^2 ||qd'||^2 + 2 omega_M omega_p + 4 beta_p^2 C_V^2 ||qd'||^2)
+
+with ``omega_M = sup ||M(q)||_F``, ``omega_p = ||Kp||_F``, ``beta_p = omega_p / sigma_min(Kp)``,
+``||Vm(q, qdot)|| <= C_V ||qdot||`` and ``||qd'||`` the largest over the run, is evaluated by
+:meth:`report` and stored in ``metrics.json``.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl.controllers.base import estimate_signals, filtered_errors, parameter_vector
+from nnfbctl.errors import require_nonnegative, require_positive
+from nnfbctl.linalg import mv
+from nnfbctl.pytree import component
+
+
+def model_bounds(model, samples=64):
+    """``omega_M = sup_q ||M(q)||_F`` and ``C_V = sup ||Vm(q, u)||_2`` over unit ``u``, on a grid
+    (the two-link terms depend on ``q2`` only, so a grid over one period is exact to its step)."""
+    angles = np.linspace(-np.pi, np.pi, samples)
+    n = model.n_joints
+    qs = np.stack(np.meshgrid(*[angles] * min(n, 2), indexing="ij"), -1).reshape(-1, min(n, 2))
+    if n > 2:
+        qs = np.concatenate([qs, np.zeros((len(qs), n - 2))], axis=1)
+    if n == 1:
+        directions = np.ones((1, 1))
+    else:
+        phis = np.linspace(0, np.pi, samples)
+        directions = np.stack([np.cos(phis), np.sin(phis)] + [np.zeros_like(phis)] * (n - 2), -1)
+    M_norm = jax.vmap(lambda q: jnp.linalg.norm(model.M(q)))(jnp.asarray(qs))
+    Vm_norm = jax.vmap(lambda q: jax.vmap(lambda u: jnp.linalg.norm(model.Vm(q, u), 2))(
+        jnp.asarray(directions)))(jnp.asarray(qs))
+    return float(M_norm.max()), float(Vm_norm.max())
+
+
+def gain_condition(model, Kp, Kv, max_qd_dot):
+    """003 Theorem 1, eq. 19: the numbers and whether ``Kv = kappa_v I`` satisfies it."""
+    Kp, Kv = np.asarray(Kp), np.asarray(Kv)
+    omega_M, C_V = model_bounds(model)
+    sv = np.linalg.svd(Kp, compute_uv=False)
+    omega_p, kappa_p = float(np.linalg.norm(Kp)), float(sv.min())
+    beta_p = omega_p / kappa_p
+    kappa_v = float(np.linalg.svd(Kv, compute_uv=False).min())
+    c = C_V * max_qd_dot
+    required = c + np.sqrt(c**2 + 2 * omega_M * omega_p + 4 * beta_p**2 * c**2)
+    is_scalar = bool(np.allclose(Kv, kappa_v * np.eye(len(Kv))))
+    return {
+        "satisfied": bool(kappa_v > required and kappa_p > 0 and is_scalar),
+        "kappa_v": kappa_v, "required_kappa_v": float(required), "Kv_is_scalar": is_scalar,
+        "kappa_p": kappa_p, "omega_p": omega_p, "beta_p": beta_p, "omega_M": omega_M,
+        "C_V": C_V, "max_qd_dot": float(max_qd_dot),
+    }
+
+
+@component
+class ModelingError:
+    model: object
+    Kp: jnp.ndarray
+    Kv: jnp.ndarray
+    Lam: jnp.ndarray
+    gamma: jnp.ndarray
+    h: jnp.ndarray
+    theta0: jnp.ndarray
+
+    uses_acceleration = True
+
+    @classmethod
+    def create(cls, plant, Kp, Kv, Lam, gamma=1.0, h=0.0, theta0=0.0):
+        require_positive("gamma", gamma)
+        require_nonnegative("h", h)
+        names = plant.model.parameter_names()
+        return cls(plant.model, Kp, Kv, Lam, jnp.asarray(gamma, float), jnp.asarray(h, float),
+                   parameter_vector("theta0", theta0, names))
+
+    @property
+    def names(self):
+        return self.model.parameter_names()
+
+    def initial_state(self):
+        return self.theta0
+
+    def feedback(self, err):
+        return mv(self.Kp, err.e) + mv(self.Kv, err.edot)
+
+    def regressor(self, meas, ref):
+        return self.model.regressor(meas.q, meas.qdot, ref.qd_ddot, meas.qdot)
+
+    def control(self, t, meas, ref, z):
+        err = filtered_errors(meas, ref, self.Lam)
+        H_T = self.regressor(meas, ref)
+        tau = self.feedback(err) + self.model.known_terms(meas.q, meas.qdot, ref.qd_ddot,
+                                                          meas.qdot) + mv(H_T, z)
+        return tau, None, {**estimate_signals(self.names, z), "regressor": H_T}
+
+    def adapt(self, t, meas, ref, z, qddot):
+        err = filtered_errors(meas, ref, self.Lam)
+        e_ddot = ref.qd_ddot - qddot
+        modeling_error = mv(self.model.M(meas.q), e_ddot) + self.feedback(err)
+        z_norm = jnp.sqrt(err.e @ err.e + err.edot @ err.edot)
+        return self.gamma * (self.regressor(meas, ref).T @ modeling_error - self.h * z_norm * z)
+
+    def diagnostics(self, plant, t, meas, ref, z):
+        theta_error = plant.model.parameter_vector() - z
+        return {"param_error_norm": jnp.linalg.norm(theta_error)}
+
+    def report(self, plant, reference, t_final):
+        times = jnp.linspace(0.0, t_final, 2001)
+        max_qd_dot = float(jnp.max(jax.vmap(lambda t: jnp.linalg.norm(reference(t).qd_dot))(times)))
+        return {"gain_condition_003": gain_condition(self.model, self.Kp, self.Kv, max_qd_dot)}

@@ -1,0 +1,69 @@
+"""One-DOF nonlinear Lagrange plant ``yddot + d(y, ydot) + k(y) = u`` (CATALOG 1.4; 000
+Example 2) with
+
+    d(y, ydot) = c1 ydot + c2 ydot |ydot| + Fc tanh(ydot / eps_friction)   (damping, friction)
+    k(y)       = k1 y + k3 y^3                                             (stiffness)
+
+Linear in the parameters ``theta = [c1, c2, Fc, k1, k3]`` with the regressor
+``[ydot, ydot |ydot|, tanh(ydot / eps_friction), y, y^3]`` (``eps_friction`` known).
+"""
+
+import jax.numpy as jnp
+
+from nnfbctl.errors import require_positive
+from nnfbctl.plants.mechanical import MechanicalPlant, RigidBodyModel
+from nnfbctl.pytree import component, static
+
+PARAMETERS = ("c1", "c2", "Fc", "k1", "k3")
+
+
+@component
+class Lagrange1Model(RigidBodyModel):
+    c1: jnp.ndarray
+    c2: jnp.ndarray
+    Fc: jnp.ndarray
+    k1: jnp.ndarray
+    k3: jnp.ndarray
+    eps_friction: jnp.ndarray
+    n_joints: int = static(1)
+
+    def M(self, q):
+        return jnp.ones((1, 1))
+
+    def Vm(self, q, qdot):
+        return jnp.zeros((1, 1))
+
+    def G(self, q):
+        return self.k1 * q + self.k3 * q**3
+
+    def F(self, qdot):
+        return (self.c1 * qdot + self.c2 * qdot * jnp.abs(qdot)
+                + self.Fc * jnp.tanh(qdot / self.eps_friction))
+
+    def parameter_names(self, friction=False):
+        return PARAMETERS
+
+    def parameter_vector(self, friction=False):
+        return jnp.stack([getattr(self, name) for name in PARAMETERS])
+
+    def regressor(self, q, qdot, zeta1, zeta2, friction=False):
+        columns = [qdot, qdot * jnp.abs(qdot), jnp.tanh(qdot / self.eps_friction), q, q**3]
+        return jnp.stack(columns, axis=1)
+
+    def known_terms(self, q, qdot, zeta1, zeta2):
+        return zeta1
+
+
+class Lagrange1:
+    """``plant=lagrange1``."""
+
+    @staticmethod
+    def create(c1=0.5, c2=0.3, Fc=0.8, k1=2.0, k3=1.0, eps_friction=0.05, y0=0.0, ydot0=0.0,
+               disturbance="none", disturbance_amplitude=0.0, disturbance_frequency=1.0,
+               noise_y=0.0, noise_ydot=0.0, seed=0):
+        require_positive("eps_friction", eps_friction)
+        values = (c1, c2, Fc, k1, k3, eps_friction)
+        model = Lagrange1Model(*(jnp.asarray(v, float) for v in values))
+        return MechanicalPlant.create(model, y0, ydot0, disturbance, disturbance_amplitude,
+                                      disturbance_frequency, noise_q=noise_y,
+                                      noise_qdot=noise_ydot, seed=seed)

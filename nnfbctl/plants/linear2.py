@@ -1,0 +1,58 @@
+"""Linear second-order SISO plant ``yddot + a1 ydot + a2 y = u`` (CATALOG 1.3; 000 Example 1).
+
+Written in the mechanical form with unit inertia: ``M = 1``, ``Vm = 0``, ``F = a1 ydot``,
+``G = a2 y``. The unknown function of 000 is ``f(x) = a1 ydot + a2 y = W^T phi(x)`` with
+``phi = [ydot, y]``, ``W = [a1, a2]`` (the seed prints ``[y, ydot]``; the product it writes,
+``a1 ydot + a2 y``, fixes the order), so the regressor is ``Y = phi^T`` and the known part is
+the unit-inertia term ``zeta1``.
+"""
+
+import jax.numpy as jnp
+
+from nnfbctl.plants.mechanical import MechanicalPlant, RigidBodyModel
+from nnfbctl.pytree import component, static
+
+PARAMETERS = ("a1", "a2")
+
+
+@component
+class Linear2Model(RigidBodyModel):
+    a1: jnp.ndarray
+    a2: jnp.ndarray
+    n_joints: int = static(1)
+
+    def M(self, q):
+        return jnp.ones((1, 1))
+
+    def Vm(self, q, qdot):
+        return jnp.zeros((1, 1))
+
+    def G(self, q):
+        return self.a2 * q
+
+    def F(self, qdot):
+        return self.a1 * qdot
+
+    def parameter_names(self, friction=False):
+        return PARAMETERS
+
+    def parameter_vector(self, friction=False):
+        return jnp.stack([self.a1, self.a2])
+
+    def regressor(self, q, qdot, zeta1, zeta2, friction=False):
+        return jnp.stack([qdot, q], axis=1)
+
+    def known_terms(self, q, qdot, zeta1, zeta2):
+        return zeta1
+
+
+class Linear2:
+    """``plant=linear2``."""
+
+    @staticmethod
+    def create(a1=3.0, a2=5.0, y0=0.0, ydot0=0.0, disturbance="none", disturbance_amplitude=0.0,
+               disturbance_frequency=1.0, noise_y=0.0, noise_ydot=0.0, seed=0):
+        model = Linear2Model(jnp.asarray(a1, float), jnp.asarray(a2, float))
+        return MechanicalPlant.create(model, y0, ydot0, disturbance, disturbance_amplitude,
+                                      disturbance_frequency, noise_q=noise_y,
+                                      noise_qdot=noise_ydot, seed=seed)
