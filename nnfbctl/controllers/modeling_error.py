@@ -7,7 +7,9 @@ AIAA 2009-1974; 003 eqs. 7, 8, 12 and Theorem 1).
 ``H^T theta* = M(q) qd'' + Vm(q, qdot) qdot + G(q)`` (003 eq. 9): the regressor at
 ``zeta1 = qd''``, ``zeta2 = qdot``. ``M`` is known (003 Section V); the training signal
 ``M e'' + tau_fb`` equals the modeling error ``H^T theta~`` (003 eq. 10) and needs the measured
-acceleration.
+acceleration. The learning dynamics decouple, ``theta~' = -gamma H H^T theta~``, and are fast:
+a fixed-step integrator needs ``gamma lambda_max(H H^T) dt`` well below 2.8 (RK4), which is why
+``gamma`` defaults to 1.
 
 The gain condition of Theorem 1 (003 eq. 19), for ``Kv = kappa_v I``::
 
@@ -28,9 +30,9 @@ from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
 
 
-def model_bounds(model, samples=64):
+def model_bounds(model, samples=65):
     """``omega_M = sup_q ||M(q)||_F`` and ``C_V = sup ||Vm(q, u)||_2`` over unit ``u``, on a grid
-    (the two-link terms depend on ``q2`` only, so a grid over one period is exact to its step)."""
+    (the two-link terms depend on ``q2`` only; the grid holds ``0`` and ``pi/2``, where they peak)."""
     angles = np.linspace(-np.pi, np.pi, samples)
     n = model.n_joints
     qs = np.stack(np.meshgrid(*[angles] * min(n, 2), indexing="ij"), -1).reshape(-1, min(n, 2))

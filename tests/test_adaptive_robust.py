@@ -1,0 +1,182 @@
+"""Adaptive and robust controllers (CATALOG 1.3, 1.4, 3.1-3.3, 3.6): regressors, design
+equations, and each experiment's claim on its simulated data."""
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from experiments import compose_experiment, run_experiment_file
+
+from nnfbctl import simulate
+from nnfbctl.config.build import build
+from nnfbctl.controllers.adaptive_ct import lyapunov_P
+from nnfbctl.controllers.feedback_linearization import FeedbackLinearization
+from nnfbctl.controllers.modeling_error import gain_condition
+from nnfbctl.errors import ConfigError
+from nnfbctl.plants.lagrange1 import Lagrange1
+from nnfbctl.plants.linear2 import Linear2
+from nnfbctl.plants.twolink import TwoLinkArm
+from nnfbctl.references.sinusoid import Sinusoid
+
+rng = np.random.default_rng(7)
+
+
+def rms(x, axis=0):
+    return np.sqrt(np.mean(np.square(x), axis=axis))
+
+
+def at(traj, t):
+    return int(np.argmin(np.abs(traj.t - t)))
+
+
+@pytest.mark.parametrize("plant,friction", [
+    (TwoLinkArm.create(friction_viscous=(0.3, 0.2), friction_coulomb=(0.5, 0.1)), True),
+    (TwoLinkArm.create(), False),
+    (Linear2.create(), False),
+    (Lagrange1.create(), False),
+], ids=["twolink+friction", "twolink", "linear2", "lagrange1"])
+def test_regressor_reproduces_model_terms(plant, friction):
+    model, n = plant.model, plant.n_joints
+    theta = model.parameter_vector(friction)
+    for _ in range(30):
+        q, qdot, z1, z2 = (jnp.asarray(rng.normal(size=n) * 2) for _ in range(4))
+        Y = model.regressor(q, qdot, z1, z2, friction)
+        assert Y.shape == (n, len(model.parameter_names(friction)))
+        lhs = Y @ theta + model.known_terms(q, qdot, z1, z2)
+        np.testing.assert_allclose(lhs, model.lewis_f(q, qdot, z1, z2), rtol=1e-12, atol=1e-12)
+
+
+def test_craig_P_solves_the_lyapunov_equation_and_matches_004():
+    kp, kv = 100.0, 20.0
+    P = lyapunov_P(kp * np.eye(2), kv * np.eye(2))
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-kp * np.eye(2), -kv * np.eye(2)]])
+    Q = np.diag([kp / 2, kp / 2, kv - 0.5, kv - 0.5])
+    np.testing.assert_allclose(A.T @ P + P @ A, -Q, atol=1e-9)
+    I2 = np.eye(2)
+    expected = 0.5 * np.block([[(kp + 0.5 * kv) * I2, 0.5 * I2], [0.5 * I2, I2]])
+    np.testing.assert_allclose(P, expected, atol=1e-9)
+
+
+def test_feedback_linearization_gives_exponential_r():
+    """000: with known f, r' = -Kv r exactly (unit inertia)."""
+    plant = Linear2.create(y0=0.3, ydot0=-0.2)
+    kv, lam = 4.0, 2.0
+    traj = simulate(plant, FeedbackLinearization.create(plant, kv * jnp.eye(1), lam * jnp.eye(1)),
+                    Sinusoid.create(n_joints=1), t_final=2.0)
+    r = traj["r"][:, 0]
+    np.testing.assert_allclose(r, r[0] * np.exp(-kv * traj.t), atol=1e-9)
+
+
+def test_adaptive_masses_converge_to_truth():
+    """000 Fig. 3.4.3 / 004 exercise: m_hat within 1 % of (0.8, 2.3) by t = 10 s, errors -> 0."""
+    _, traj = run_experiment_file("adaptive_masses")
+    i = at(traj, 10.0)
+    assert abs(traj["m1_hat"][i] - 0.8) < 0.01 * 0.8
+    assert abs(traj["m2_hat"][i] - 2.3) < 0.01 * 2.3
+    assert np.max(np.abs(traj["e"][traj.t >= 15])) < 1e-6
+    assert np.max(np.abs(traj["e"][traj.t < 2])) > 0.05
+
+
+def test_slotine_li_lyapunov_function_is_non_increasing():
+    _, traj = run_experiment_file("adaptive_masses")
+    V = traj["lyapunov"]
+    assert V[0] > 1.0
+    assert np.max(np.diff(V)) <= 1e-9 * V[0]
+    assert V[-1] < 1e-6 * V[0]
+
+
+def test_no_pe_error_converges_but_estimates_do_not():
+    _, no_pe = run_experiment_file("adaptive_no_pe")
+    _, pe = run_experiment_file("adaptive_masses")
+    assert np.max(np.abs(no_pe["e"][no_pe.t >= 15])) < 1e-6
+    truth = np.array([0.8, 2.3])
+    estimate = np.array([no_pe["m1_hat"][-1], no_pe["m2_hat"][-1]])
+    assert np.max(np.abs(estimate - truth) / truth) > 0.2
+    assert no_pe["pe_level"][-1] < 1e-6
+    full_window = pe.t >= 2.0
+    assert pe["pe_level"][full_window].min() > 1.0
+
+
+def test_ct_approx_experiment_bounded_not_zero():
+    _, traj = run_experiment_file("ct_approx_bounded")
+    e = traj["e"][traj.t >= 1.0]
+    assert np.max(np.abs(e)) < 0.02
+    assert np.all(rms(traj["e"][traj.t >= 15]) > 1e-3)
+
+
+def test_craig_converges_with_estimates_in_their_box():
+    _, traj = run_experiment_file("adaptive_ct_craig")
+    t, e = traj.t, traj["e"]
+    windows = [np.max(np.abs(e[(t >= a) & (t < a + 5)])) for a in range(0, 30, 5)]
+    assert all(b < a for a, b in zip(windows, windows[1:])), windows
+    assert windows[-1] < 0.02 * windows[0]
+    for name in ("m1_hat", "m2_hat"):
+        assert traj[name].min() >= 0.1 - 1e-12 and traj[name].max() <= 10.0 + 1e-12
+    assert traj["m1_hat"].min() == pytest.approx(0.1)  # the box was active
+    assert abs(traj["m1_hat"][-1] - 0.8) < 0.05 and abs(traj["m2_hat"][-1] - 2.3) < 0.05
+
+
+@pytest.mark.parametrize("name", ["robust_band", "linear_robust"])
+def test_robust_error_stays_in_a_band_of_size_eps(name):
+    """000 Fig. 3.4.6: after the transient, ||r|| is bounded by 2 eps and does not vanish
+    (its RMS stays above eps / 10, orders above the adaptive controller's)."""
+    setup, traj = run_experiment_file(name)
+    eps = float(setup.controller.eps)
+    r_norm = np.linalg.norm(traj["r"][traj.t >= 2.0], axis=1)
+    assert r_norm.max() <= 2 * eps
+    assert rms(r_norm) >= eps / 10
+
+
+def test_linear_adaptive_recovers_true_parameters():
+    _, traj = run_experiment_file("linear_adaptive")
+    assert abs(traj["a1_hat"][-1] - 3.0) < 0.03
+    assert abs(traj["a2_hat"][-1] - 5.0) < 0.05
+    assert np.max(np.abs(traj["r"][traj.t >= 15])) < 1e-3
+
+
+def test_modeling_error_tracks_at_least_as_well_as_adaptive():
+    """003 Fig. 5: on qd = 0.1 (cos pi t, sin pi t), RMS errors over the 10 s run no larger than
+    the conventional adaptive controller's, on each joint; both identify the masses."""
+    results = {}
+    for controller in ("modeling_error", "slotine_li"):
+        setup, traj = run_experiment_file("modeling_error_vs_adaptive", f"controller={controller}")
+        results[controller] = rms(traj["e"])
+        np.testing.assert_allclose([traj["m1_hat"][-1], traj["m2_hat"][-1]], [0.8, 2.3], rtol=1e-2)
+        if controller == "modeling_error":
+            report = setup.controller.report(setup.plant, setup.reference, 10.0)
+            assert report["gain_condition_003"]["satisfied"]
+    assert np.all(results["modeling_error"] <= results["slotine_li"]), results
+
+
+def test_gain_condition_against_hand_computation():
+    """003 eq. 19 for the two-link arm: omega_M = ||M(q2 = 0)||_F, C_V = m2 a1 a2 times the
+    largest singular value of [[-u2, -(u1 + u2)], [u1, 0]] over unit u (sampled densely here),
+    Kp = 100 I, Kv = 20 I fails, 70 I holds."""
+    model = TwoLinkArm.create().model
+    M0 = np.array([[10.0, 4.6], [4.6, 2.3]])
+    out = gain_condition(model, 100 * np.eye(2), 20 * np.eye(2), max_qd_dot=0.1 * np.pi)
+    assert out["omega_M"] == pytest.approx(np.linalg.norm(M0), rel=1e-9)
+    phi = np.linspace(0, 2 * np.pi, 20001)
+    u1, u2 = np.cos(phi), np.sin(phi)
+    B = np.stack([np.stack([-u2, -(u1 + u2)], -1), np.stack([u1, 0 * u1], -1)], -2)
+    assert out["C_V"] == pytest.approx(2.3 * np.linalg.norm(B, ord=2, axis=(1, 2)).max(), rel=1e-3)
+    c = out["C_V"] * 0.1 * np.pi
+    required = c + np.sqrt(c**2 + 2 * out["omega_M"] * np.sqrt(2) * 100 + 4 * 2 * c**2)
+    assert out["required_kappa_v"] == pytest.approx(required, rel=1e-9)
+    assert not out["satisfied"]
+    assert gain_condition(model, 100 * np.eye(2), 70 * np.eye(2), 0.1 * np.pi)["satisfied"]
+
+
+@pytest.mark.parametrize("overrides,message", [
+    (["controller=slotine_li", "controller.Gamma=-1"], "controller.Gamma: must be symmetric"),
+    (["controller=adaptive_lip", "controller.Gamma=[1,0]"], "controller.Gamma: must be symmetric"),
+    (["controller=robust", "controller.eps=0"], "controller.eps: must be > 0"),
+    (["controller=adaptive_robust", "controller.eps=-0.1"], "controller.eps: must be > 0"),
+    (["controller=adaptive_ct", "controller.theta0=[0.05,1.0]"],
+     "controller.theta0: the box [lower, upper]"),
+    (["controller=modeling_error", "controller.gamma=0"], "controller.gamma: must be > 0"),
+    (["controller=robust", "+controller.nominal.m3=1"], "controller.nominal.m3: not a parameter"),
+])
+def test_bad_parameters_are_refused(overrides, message):
+    with pytest.raises(ConfigError) as info:
+        build(compose_experiment(None, *overrides))
+    assert message in str(info.value)
