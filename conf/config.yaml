@@ -34,6 +34,9 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:
+    sweep_summary:
+      _target_: nnfbctl.sweep.summary.SweepSummary
   job_logging:
     formatters:
       simple:

@@ -1,5 +1,6 @@
 """``nnfb run``: the Hydra application."""
 
+import logging
 import shutil
 from pathlib import Path
 
@@ -9,16 +10,30 @@ from hydra.types import RunMode
 
 from nnfbctl.config.schema import register
 from nnfbctl.errors import ConfigError
-from nnfbctl.errors_cli import run_and_report
+from nnfbctl.errors_cli import one_line, run_and_report
+from nnfbctl.record.metrics import write_metrics
 from nnfbctl.paths import CONF_DIR
 
 register()
+log = logging.getLogger("nnfb")
 
 
 def discard_if_empty(out_dir):
     """A refused run leaves no folder behind (it holds nothing but Hydra's own files)."""
     if out_dir.is_dir() and {p.name for p in out_dir.iterdir()} <= {".hydra", "app.log"}:
         shutil.rmtree(out_dir)
+
+
+def run_member(run, out_dir):
+    """A sweep member that fails is recorded as failed and the sweep goes on."""
+    try:
+        return run()
+    except Exception as ex:  # noqa: BLE001 - recorded, reported, and the sweep continues
+        message = one_line(ex)
+        log.error("member %s failed: %s", out_dir, message)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        write_metrics(out_dir / "metrics.json", {"status": "failed", "error": message})
+        return {"status": "failed"}
 
 
 def task(cfg):
@@ -29,13 +44,16 @@ def task(cfg):
     out_dir = Path(hc.runtime.output_dir)
 
     def run():
+        return run_experiment(cfg, out_dir, choices=choices)
+
+    def run_single():
         try:
-            return run_experiment(cfg, out_dir, choices=choices)
+            return run()
         except ConfigError:
             discard_if_empty(out_dir)
             raise
 
-    metrics = run_and_report(run) if hc.mode == RunMode.RUN else run()
+    metrics = run_and_report(run_single) if hc.mode == RunMode.RUN else run_member(run, out_dir)
     objective = cfg.get("objective")
     return metrics.get(objective) if objective else metrics
 

@@ -5,6 +5,7 @@
     nnfb ls [-n N]              recent runs with headline metrics
     nnfb show [RUN]             a run's overrides, config and metrics
     nnfb list [GROUP]           options of each config group
+    nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb -sc install=bash       shell completion (eval "$(nnfb -sc install=bash)")
 """
 
@@ -14,7 +15,7 @@ import os
 import sys
 from pathlib import Path
 
-SUBCOMMANDS = ("run", "view", "ls", "show", "list")
+SUBCOMMANDS = ("run", "view", "ls", "show", "list", "summary")
 GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
 
 
@@ -160,6 +161,33 @@ def cmd_view(argv):
     return view(rrd, web=args.web, port=args.port)
 
 
+def cmd_summary(argv):
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.sweep import report
+
+    parser = argparse.ArgumentParser(prog="nnfb summary", description="a sweep's summary")
+    parser.add_argument("sweep", nargs="?", help="sweep folder (default: the latest)")
+    parser.add_argument("--sort", help="metric to sort by (ascending)")
+    parser.add_argument("--desc", action="store_true", help="sort descending")
+    parser.add_argument("--plot", metavar="METRIC", help="write a PNG of METRIC against --x")
+    parser.add_argument("--x", metavar="KEY", help="swept key on the horizontal axis")
+    parser.add_argument("-o", "--output", help="PNG path (default: in the sweep folder)")
+    args = parser.parse_args(argv)
+    try:
+        sweep = report.resolve_sweep(args.sweep)
+        rows = report.load(sweep)
+        print(f"sweep: {sweep}  ({len(rows)} members)")
+        print(report.table(rows, sort=args.sort, descending=args.desc))
+        if args.plot:
+            if not args.x:
+                return _fail("--plot needs --x KEY (a swept key)")
+            out = args.output or sweep / f"{args.plot}_vs_{args.x}.png"
+            print(f"plot: {report.plot(rows, args.plot, args.x, out)}")
+    except ConfigError as err:
+        return _fail(str(err))
+    return 0
+
+
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in ("-sc", "--shell-completion"):
@@ -169,7 +197,7 @@ def main(argv=None):
         return 0
     command, rest = argv[0], argv[1:]
     commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
-                "view": cmd_view}
+                "view": cmd_view, "summary": cmd_summary}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
     return commands[command](rest)
