@@ -9,6 +9,11 @@ defaults:
   - record: default
   - _self_
   - experiment: null
+  - override hydra/launcher: batched
+  - override hydra/sweeper: nnfb
+
+# metrics.json key returned to a sweeper that optimizes (e.g. rms_e_final with hydra/sweeper=optuna)
+objective: null
 
 hydra:
   help:

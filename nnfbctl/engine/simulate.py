@@ -207,14 +207,21 @@ def stack_components(items):
 
 
 def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, method="rk4",
-                   every=10, bound=1e6, progress=None):
-    """Simulate several runs of one structure as one vmapped call; returns a list of
-    :class:`Trajectory`, one per member, each equal to the run alone to round-off."""
-    components = tuple(stack_components(list(c)) for c in (plants, controllers, references))
-    raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
-               batched=True, progress=progress)
+                   every=10, bound=1e6, progress=None, chunk_size=None):
+    """Simulate several runs of one structure as vmapped calls of ``chunk_size`` members (all
+    at once by default; the last chunk is padded so that one executable serves every chunk);
+    returns a list of :class:`Trajectory`, one per member, each equal to the run alone to
+    round-off."""
+    members = list(zip(plants, controllers, references))
+    chunk = len(members) if not chunk_size or chunk_size >= len(members) else int(chunk_size)
     out = []
-    for i in range(len(plants)):
-        signals = {k: v[i] for k, v in raw["signals"].items()}
-        out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
+    for first in range(0, len(members), chunk):
+        part = members[first:first + chunk]
+        padded = part + [part[-1]] * (chunk - len(part))
+        components = tuple(stack_components(list(c)) for c in zip(*padded))
+        raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
+                   batched=True, progress=progress)
+        for i in range(len(part)):
+            signals = {k: v[i] for k, v in raw["signals"].items()}
+            out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
     return out

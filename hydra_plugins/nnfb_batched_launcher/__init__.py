@@ -1,0 +1,1 @@
+"""Hydra launcher ``hydra/launcher=batched`` (see :mod:`nnfbctl.sweep.batched`)."""

@@ -1,0 +1,23 @@
+"""Registers ``hydra/launcher=batched``; the work is in :mod:`nnfbctl.sweep.batched`."""
+
+from dataclasses import dataclass
+
+from hydra.core.config_store import ConfigStore
+
+from nnfbctl.sweep.batched import BatchedSweep
+
+
+@dataclass
+class BatchedLauncherConf:
+    _target_: str = "hydra_plugins.nnfb_batched_launcher.batched_launcher.BatchedLauncher"
+    chunk_size: int = 256  # members per vmapped call (bounds peak memory)
+    large_sweep: int = 50  # above this many members, write only metrics unless record.sinks is set
+
+
+ConfigStore.instance().store(
+    group="hydra/launcher", name="batched", node=BatchedLauncherConf, provider="nnfb"
+)
+
+
+class BatchedLauncher(BatchedSweep):
+    """Hydra looks for launchers under ``hydra_plugins``."""
