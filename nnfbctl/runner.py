@@ -28,11 +28,10 @@ def run_simulation(setup):
                     progress=progress_bar("simulating", sim["progress"]))
 
 
-def write_outputs(out_dir, traj, setup, cfg, choices):
+def write_outputs(out_dir, traj, setup, config_yaml, choices):
     """Write the configured sinks into ``out_dir``; return the metrics."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
     add_pe_level(traj, setup.record["pe_window"])
     metrics = compute_metrics(traj, setup.record["final_window"])
     metrics = {"choices": choices, **metrics}
@@ -82,6 +81,7 @@ def report(out_dir, metrics):
 def run_experiment(cfg, out_dir, choices=None):
     setup = build(cfg)
     traj = run_simulation(setup)
-    metrics = write_outputs(out_dir, traj, setup, cfg, choices or {})
+    metrics = write_outputs(out_dir, traj, setup, OmegaConf.to_yaml(cfg, resolve=True),
+                            choices or {})
     report(out_dir, metrics)
     return metrics

@@ -1,22 +1,23 @@
 """``hydra/launcher=batched``: a sweep whose members differ only in numbers is one vmapped
 simulation.
 
-1. Every member's config is composed (a member whose overrides only set values of existing keys
-   is the base config of its config-group choices with those values put in, which is what
-   Hydra's composition gives, at a fraction of the cost) and built; a member refused by
-   validation is recorded as failed.
-2. Members are grouped by structure: the pytree definitions of plant, controller and reference
-   (classes, shapes, static fields) and the integration plan (integrator, dt, t_final, every).
+1. Every member's config is composed and built. A member whose overrides only set values of
+   existing keys is the base config of its config-group choices with those values put in (what
+   Hydra's composition gives, at a fraction of the cost: the values are set on the shared base,
+   the member is built and its resolved config kept as text, and the base is restored); any other
+   member is composed by Hydra in full. A member refused by validation is recorded as failed.
+2. Members are grouped by structure: the pytree definitions and leaf shapes of plant, controller
+   and reference and the integration plan (integrator, dt, t_final, bound, every).
 3. Each group is simulated with ``vmap`` in chunks of ``chunk_size`` members (the last chunk
    padded, so one executable serves the group): peak memory is that of one chunk.
-4. Each member's run folder is written by the same code as a single run (``.hydra/`` with its
-   config and overrides, the sinks, ``metrics.json``).
+4. Each member's run folder is written by the same code as a single run: ``.hydra/config.yaml``
+   and ``overrides.yaml``, the sinks, ``metrics.json`` (Hydra's per-job ``hydra.yaml`` and job
+   callbacks are not written or called).
 
 Sweeps of more than ``large_sweep`` members write only ``metrics.json`` per member unless the
 sweep sets ``record.sinks`` itself.
 """
 
-import copy
 import logging
 import time
 from collections import defaultdict
@@ -34,20 +35,20 @@ from nnfbctl.progress import progress_bar
 from nnfbctl.record.metrics import write_metrics
 
 log = logging.getLogger("nnfb")
+MISSING = object()
 
 
 class Member:
     def __init__(self, index, overrides):
         self.index = index
         self.overrides = list(overrides)
-        self.config = None
+        self.config_yaml = ""
+        self.choices = {}
+        self.objective = None
+        self.out_dir = None
         self.setup = None
         self.trajectory = None
         self.error = None
-
-    @property
-    def out_dir(self):
-        return Path(str(self.config.hydra.sweep.dir)) / str(self.config.hydra.sweep.subdir)
 
 
 def value_overrides(overrides):
@@ -68,13 +69,18 @@ def value_overrides(overrides):
     return groups, values
 
 
-def structure_key(member):
-    s, rec = member.setup, member.setup.sim
-    tree = jax.tree_util.tree_structure((s.plant, s.controller, s.reference))
-    leaves = jax.tree_util.tree_leaves((s.plant, s.controller, s.reference))
-    shapes = tuple(getattr(x, "shape", ()) for x in leaves)
-    return (tree, shapes, rec["integrator"], rec["dt"], rec["t_final"], rec["bound"],
-            s.record["every"])
+def structure_key(setup):
+    components = (setup.plant, setup.controller, setup.reference)
+    tree = jax.tree_util.tree_structure(components)
+    shapes = tuple(getattr(x, "shape", ()) for x in jax.tree_util.tree_leaves(components))
+    sim = setup.sim
+    return (tree, shapes, sim["integrator"], sim["dt"], sim["t_final"], sim["bound"],
+            setup.record["every"])
+
+
+def job_part(cfg):
+    """The config without its ``hydra`` node (what the task function sees)."""
+    return OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
 
 
 class BatchedSweep(Launcher):
@@ -87,21 +93,12 @@ class BatchedSweep(Launcher):
     def setup(self, *, hydra_context, task_function, config):
         self.config, self.hydra_context, self.task_function = config, hydra_context, task_function
 
-    def compose(self, overrides):
-        split = value_overrides(overrides)
-        loader = self.hydra_context.config_loader
-        if split is None:
-            return loader.load_sweep_config(self.config, list(overrides))
-        groups, values = split
+    def _base(self, groups):
         key = tuple(groups)
         if key not in self._bases:
-            self._bases[key] = loader.load_sweep_config(self.config, groups)
-        cfg = copy.deepcopy(self._bases[key])
-        for name, value in values.items():
-            OmegaConf.update(cfg, name, value, merge=False)
-        with open_dict(cfg):
-            cfg.hydra.overrides.task = list(overrides)
-        return cfg
+            self._bases[key] = self.hydra_context.config_loader.load_sweep_config(
+                self.config, list(groups))
+        return self._bases[key]
 
     def launch(self, job_overrides, initial_job_idx):
         setup_globals()
@@ -117,55 +114,66 @@ class BatchedSweep(Launcher):
         groups = defaultdict(list)
         for m in members:
             if m.error is None:
-                groups[structure_key(m)].append(m)
+                groups[structure_key(m.setup)].append(m)
         log.info("Launching %d jobs as %d batched simulation(s)%s", len(members), len(groups),
                  " (metrics only: a large sweep)" if metrics_only else "")
-        done = [0]
-        bar = progress_bar("sweep", enabled=True)
+        bar, done = progress_bar("sweep members"), 0
         for group in groups.values():
             self._simulate(group)
-            done[0] += len(group)
+            done += len(group)
             if bar:
-                bar(done[0], len(members))
+                bar(done, len(members))
         results = [self._finish(m) for m in members]
         log.info("%d members in %.1f s", len(members), time.perf_counter() - start)
         return results
 
     def _prepare(self, m, metrics_only):
+        split = value_overrides(m.overrides)
         try:
-            m.config = self.compose(m.overrides)
-            with open_dict(m.config):
-                m.config.hydra.job.id = m.index
-                m.config.hydra.job.num = m.index
-                if metrics_only:
-                    m.config.record.sinks = ["metrics"]
-            m.setup = build(self.job_config(m))
+            if split is None:
+                cfg = self.hydra_context.config_loader.load_sweep_config(self.config, m.overrides)
+                self._build_member(m, cfg, {}, metrics_only)
+            else:
+                self._build_member(m, self._base(split[0]), split[1], metrics_only)
         except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
             m.error = one_line(ex)
-            if m.config is None:
-                m.config = self.compose_fallback(m)
+        if m.out_dir is None:
+            m.out_dir = self._out_dir(self.config, m.index)
 
-    def compose_fallback(self, m):
-        cfg = copy.deepcopy(self.config)
+    def _out_dir(self, cfg, index):
         with open_dict(cfg):
-            cfg.hydra.job.num = m.index
-            cfg.hydra.overrides.task = m.overrides
-        return cfg
+            cfg.hydra.job.num = index
+            cfg.hydra.job.id = index
+        return Path(str(cfg.hydra.sweep.dir)) / str(cfg.hydra.sweep.subdir)
 
-    @staticmethod
-    def job_config(m):
-        cfg = copy.deepcopy(m.config)
-        with open_dict(cfg):
-            del cfg["hydra"]
-        return cfg
+    def _build_member(self, m, cfg, values, metrics_only):
+        """Set ``values`` on ``cfg``, build and render the member, then restore ``cfg``."""
+        m.out_dir = self._out_dir(cfg, m.index)
+        m.choices = {k: v for k, v in cfg.hydra.runtime.choices.items()
+                     if not k.startswith("hydra")}
+        if metrics_only:
+            values = {**values, "record.sinks": ["metrics"]}
+        saved = {key: OmegaConf.select(cfg, key, default=MISSING) for key in values}
+        try:
+            for key, value in values.items():
+                if saved[key] is MISSING:
+                    raise ValueError(f"{key}: no such key")
+                OmegaConf.update(cfg, key, value, merge=False)
+            job = job_part(cfg)
+            m.config_yaml = OmegaConf.to_yaml(job, resolve=True)
+            m.objective = job.get("objective")
+            m.setup = build(job)
+        finally:
+            for key, value in saved.items():
+                if value is not MISSING:
+                    OmegaConf.update(cfg, key, value, merge=False)
 
     def _simulate(self, group):
         from nnfbctl.engine.simulate import simulate_batch
+        from nnfbctl.runner import run_simulation
 
         sim, every = group[0].setup.sim, group[0].setup.record["every"]
         if sim["integrator"] == "dop853":
-            from nnfbctl.runner import run_simulation
-
             for m in group:
                 m.trajectory = run_simulation(m.setup)
             return
@@ -180,25 +188,21 @@ class BatchedSweep(Launcher):
     def _finish(self, m):
         from nnfbctl.runner import write_outputs
 
-        out_dir = m.out_dir
-        (out_dir / ".hydra").mkdir(parents=True, exist_ok=True)
-        OmegaConf.save(self.job_config(m), out_dir / ".hydra" / "config.yaml")
-        OmegaConf.save(OmegaConf.create(m.overrides), out_dir / ".hydra" / "overrides.yaml")
-        ret = JobReturn(overrides=m.overrides, cfg=self.job_config(m), hydra_cfg=m.config,
-                        working_dir=str(out_dir), task_name=str(m.config.hydra.job.name))
+        hydra_dir = m.out_dir / ".hydra"
+        hydra_dir.mkdir(parents=True, exist_ok=True)
+        (hydra_dir / "config.yaml").write_text(m.config_yaml)
+        OmegaConf.save(OmegaConf.create(m.overrides), hydra_dir / "overrides.yaml")
+        ret = JobReturn(overrides=m.overrides, working_dir=str(m.out_dir), task_name="nnfb",
+                        status=JobStatus.COMPLETED)
         if m.error is not None:
-            log.error("member #%d (%s) failed: %s", m.index, " ".join(filter_overrides(
-                m.overrides)), m.error)
-            write_metrics(out_dir / "metrics.json", {"status": "failed", "error": m.error})
-            ret.status, ret.return_value = JobStatus.COMPLETED, {"status": "failed"}
+            log.error("member #%d (%s) failed: %s", m.index,
+                      " ".join(filter_overrides(m.overrides)), m.error)
+            write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
+            ret.return_value = {"status": "failed"}
             return ret
-        choices = {k: v for k, v in m.config.hydra.runtime.choices.items()
-                   if not k.startswith("hydra")}
-        metrics = write_outputs(out_dir, m.trajectory, m.setup, ret.cfg, choices)
+        metrics = write_outputs(m.out_dir, m.trajectory, m.setup, m.config_yaml, m.choices)
         if metrics["status"] != "ok":
             log.warning("member #%d: %s at t = %s s", m.index, metrics["status"],
                         metrics.get("t_diverged", metrics["t_end"]))
-        objective = ret.cfg.get("objective")
-        ret.status = JobStatus.COMPLETED
-        ret.return_value = metrics.get(objective) if objective else metrics
+        ret.return_value = metrics.get(m.objective) if m.objective else metrics
         return ret

@@ -1,0 +1,123 @@
+"""Sweeps: batched (vmapped) and per-process launchers agree, structures are grouped, failures
+and divergences are recorded, the summary has the right rows and types."""
+
+import json
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from conftest import nnfb
+
+TIMING = ("compile_seconds", "simulate_seconds")
+
+
+def sweep(tmp_path, name, *args, env=None):
+    result = nnfb("run", "-m", f"hydra.sweep.dir=multirun/{name}", *args, cwd=tmp_path,
+                  env=env)
+    return result, tmp_path / "multirun" / name
+
+
+def member_dirs(root):
+    return sorted((p for p in root.iterdir() if p.is_dir()), key=lambda p: int(p.name))
+
+
+@pytest.fixture(scope="module")
+def batched_and_basic(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("sweeps")
+    args = ["controller=pd,nn", "gains.Kv=10,20,40", "sim.t_final=2"]
+    batched, batched_dir = sweep(tmp, "batched", *args)
+    basic, basic_dir = sweep(tmp, "basic", "hydra/launcher=basic", *args)
+    assert batched.returncode == 0, batched.stderr
+    assert basic.returncode == 0, basic.stderr
+    return batched, batched_dir, basic, basic_dir
+
+
+def test_batched_members_equal_unbatched(batched_and_basic):
+    batched, batched_dir, _, basic_dir = batched_and_basic
+    assert "6 jobs as 2 batched simulation(s)" in batched.stdout + batched.stderr
+    a_members, b_members = member_dirs(batched_dir), member_dirs(basic_dir)
+    assert len(a_members) == len(b_members) == 6
+    for a, b in zip(a_members, b_members):
+        assert {p.name for p in a.iterdir()} >= {"timeseries.parquet", "recording.rrd",
+                                                 "metrics.json", ".hydra"}
+        ta, tb = pq.read_table(a / "timeseries.parquet"), pq.read_table(b / "timeseries.parquet")
+        assert ta.column_names == tb.column_names and ta.num_rows == tb.num_rows == 201
+        for name in ta.column_names:
+            np.testing.assert_allclose(ta.column(name).to_numpy(), tb.column(name).to_numpy(),
+                                       rtol=1e-10, atol=1e-12, err_msg=f"{a.name}:{name}")
+        ma, mb = (json.loads((p / "metrics.json").read_text()) for p in (a, b))
+        assert ma.keys() == mb.keys()
+        for key in ma:
+            if key not in TIMING and isinstance(ma[key], float):
+                assert ma[key] == pytest.approx(mb[key], rel=1e-9, abs=1e-12), key
+            elif key not in TIMING:
+                assert ma[key] == mb[key], key
+        assert (a / ".hydra" / "overrides.yaml").read_text() == (
+            b / ".hydra" / "overrides.yaml").read_text()
+
+
+def test_summary_rows_and_types(batched_and_basic):
+    _, batched_dir, _, _ = batched_and_basic
+    table = pq.read_table(batched_dir / "summary.parquet")
+    assert table.num_rows == 6
+    schema = {f.name: str(f.type) for f in table.schema}
+    assert schema["controller"] == "string" and schema["gains.Kv"] == "double"
+    assert schema["rms_e_final"] == "double" and schema["status"] == "string"
+    rows = table.to_pylist()
+    assert [(r["controller"], r["gains.Kv"]) for r in rows] == [
+        ("pd", 10.0), ("pd", 20.0), ("pd", 40.0), ("nn", 10.0), ("nn", 20.0), ("nn", 40.0)]
+    cwd = batched_dir.parent.parent
+    for row in rows:
+        metrics = json.loads((cwd / row["folder"] / "metrics.json").read_text())
+        assert row["rms_e_final"] == metrics["rms_e_final"]
+    pd_errors = [r["rms_e_final"] for r in rows if r["controller"] == "pd"]
+    assert pd_errors == sorted(pd_errors, reverse=True)  # a larger Kv tracks better
+
+
+def test_summary_command_sorts_and_plots(batched_and_basic, tmp_path):
+    _, batched_dir, _, _ = batched_and_basic
+    cwd = batched_dir.parent.parent
+    result = nnfb("summary", str(batched_dir), "--sort", "rms_e_final", "--plot",
+                  "rms_e_final", "--x", "gains.Kv", "-o", str(tmp_path / "p.png"), cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    values = [float(line.split()[-1]) for line in lines[2:8]]
+    assert values == sorted(values)
+    assert (tmp_path / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = nnfb("summary", str(batched_dir), "--sort", "nope", cwd=cwd)
+    assert bad.returncode == 2 and "no metric 'nope'" in bad.stderr
+
+
+def test_diverging_and_refused_members_are_marked_and_the_rest_finish(tmp_path):
+    result, root = sweep(tmp_path, "mixed", "controller=pd", "gains.Kv=20,4000,-1",
+                         "sim.integrator=euler", "sim.dt=0.01", "record.every=1",
+                         "sim.t_final=3")
+    assert result.returncode == 1  # a member failed
+    assert "1 of 3 members failed" in result.stdout + result.stderr
+    rows = pq.read_table(root / "summary.parquet").to_pylist()
+    status = {r["gains.Kv"]: r["status"] for r in rows}
+    assert status == {20.0: "ok", 4000.0: "diverged", -1.0: "failed"}
+    diverged = next(r for r in rows if r["status"] == "diverged")
+    assert 0 < diverged["t_diverged"] < 3
+    refused = next(r for r in rows if r["status"] == "failed")
+    assert "gains.Kv: must be symmetric positive definite" in refused["error"]
+    table = pq.read_table(root / "1" / "timeseries.parquet")
+    assert table.num_rows > 1 and np.all(np.isfinite(table.column("q_1").to_numpy()))
+
+
+def test_large_sweep_writes_metrics_only_by_default(tmp_path):
+    result, root = sweep(tmp_path, "large", "controller=pd", "gains.Kv=range(10,16,0.1)",
+                         "sim.t_final=1")
+    assert result.returncode == 0, result.stderr
+    members = member_dirs(root)
+    assert len(members) == 60
+    assert {p.name for p in members[0].iterdir()} == {".hydra", "metrics.json"}
+
+
+def test_joblib_launcher_completes_two_members(tmp_path):
+    result, root = sweep(tmp_path, "joblib", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
+                         "controller=pd", "gains.Kv=10,20", "sim.t_final=1")
+    assert result.returncode == 0, result.stderr
+    rows = pq.read_table(root / "summary.parquet").to_pylist()
+    assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
+    assert all(r["status"] == "ok" for r in rows)
