@@ -10,7 +10,6 @@ defaults:
   - _self_
   - experiment: null
   - override hydra/launcher: batched
-  - override hydra/sweeper: nnfb
 
 # metrics.json key returned to a sweeper that optimizes (e.g. rms_e_final with hydra/sweeper=optuna)
 objective: null

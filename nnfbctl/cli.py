@@ -6,6 +6,7 @@
     nnfb show [RUN]             a run's overrides, config and metrics
     nnfb list [GROUP]           options of each config group
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
+    nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
     nnfb -sc install=bash       shell completion (eval "$(nnfb -sc install=bash)")
 """
 
@@ -15,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-SUBCOMMANDS = ("run", "view", "ls", "show", "list", "summary")
+SUBCOMMANDS = ("run", "view", "ls", "show", "list", "summary", "tune")
 GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
 
 
@@ -129,9 +130,9 @@ def cmd_show(argv):
     print(f"run: {run}")
     overrides = run / ".hydra" / "overrides.yaml"
     if overrides.exists():
-        print("overrides:", " ".join(
-            line[2:].strip() for line in overrides.read_text().splitlines() if line.startswith("- "))
-            or "(none)")
+        items = [line[2:].strip() for line in overrides.read_text().splitlines()
+                 if line.startswith("- ")]
+        print("overrides:", " ".join(items) or "(none)")
     config = run / ".hydra" / "config.yaml"
     if config.exists():
         print("config:")
@@ -188,6 +189,13 @@ def cmd_summary(argv):
     return 0
 
 
+def cmd_tune(argv):
+    from nnfbctl import errors_cli
+    from nnfbctl.tune import main as tune_main
+
+    return errors_cli.run_and_report(lambda: tune_main(argv))
+
+
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in ("-sc", "--shell-completion"):
@@ -197,7 +205,8 @@ def main(argv=None):
         return 0
     command, rest = argv[0], argv[1:]
     commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
-                "view": cmd_view, "summary": cmd_summary}
+                "view": cmd_view, "summary": cmd_summary,
+                "tune": cmd_tune}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
     return commands[command](rest)

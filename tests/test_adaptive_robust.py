@@ -4,8 +4,8 @@ equations, and each experiment's claim on its simulated data."""
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from experiments import compose_experiment, run_experiment_file
 
+from experiments import compose_experiment, run_experiment_file
 from nnfbctl import simulate
 from nnfbctl.config.build import build
 from nnfbctl.controllers.adaptive_ct import lyapunov_P

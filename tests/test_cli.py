@@ -82,7 +82,7 @@ def test_multirun_makes_one_folder_per_member(tmp_path):
 
 
 @pytest.mark.parametrize("override,message", [
-    ("controller=foo", "controller=foo: no such option; available: ct, ct_approx, nn, pd"),
+    ("controller=foo", "controller=foo: no such option; available: adaptive_ct, adaptive_lip"),
     ("plant.m3=1", "plant.m3: no such key"),
     ("sim.dt=abc", "sim.dt=abc: Value 'abc' of type 'str' could not be converted to Float"),
     ("controller.hidden=abc", "controller.hidden: must be a number"),
@@ -132,7 +132,8 @@ def test_cfg_job_and_help(tmp_path):
     assert cfg.returncode == 0 and "nnfbctl.controllers.pd.PD.create" in cfg.stdout
     help_text = nnfb("run", "--help", cwd=tmp_path)
     assert help_text.returncode == 0
-    assert "controller: ct, ct_approx, nn, pd" in help_text.stdout
+    groups = next(line for line in help_text.stdout.splitlines() if line.startswith("controller:"))
+    assert {"pd", "ct", "ct_approx", "nn", "slotine_li", "robust"} <= set(groups[11:].split(", "))
 
 
 def test_list_ls_show_and_view_of_a_missing_run(single_run):
@@ -169,4 +170,4 @@ def test_bash_completion_completes_run_overrides(tmp_path):
                          timeout=120)
     assert "plant=twolink" in out.stdout, out.stderr
     first = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb "})
-    assert first.stdout.split() == ["run", "view", "ls", "show", "list"]
+    assert first.stdout.split() == ["run", "view", "ls", "show", "list", "summary", "tune"]

@@ -48,7 +48,7 @@ def test_rk4_agrees_with_adaptive_solver():
 
 
 def test_vmapped_members_equal_single_runs():
-    plant, ref = TwoLinkArm.create(), Sinusoid.lewis()
+    ref = Sinusoid.lewis()
     gains = [10.0, 20.0, 40.0]
     members = [LewisNN.create(kv * jnp.eye(2), 5 * jnp.eye(2), seed=i) for i, kv in
                enumerate(gains)]

@@ -2,6 +2,7 @@
 and divergences are recorded, the summary has the right rows and types."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -121,3 +122,61 @@ def test_joblib_launcher_completes_two_members(tmp_path):
     rows = pq.read_table(root / "summary.parquet").to_pylist()
     assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
     assert all(r["status"] == "ok" for r in rows)
+
+
+def test_optuna_example_runs_a_handful_of_trials(tmp_path):
+    result, root = sweep(tmp_path, "optuna", "experiment=tune_pd_optuna",
+                         "hydra.sweeper.n_trials=4", "hydra.sweeper.n_jobs=2", "sim.t_final=2")
+    assert result.returncode == 0, result.stderr
+    import yaml
+
+    best = yaml.safe_load((root / "optimization_results.yaml").read_text())
+    rows = pq.read_table(root / "summary.parquet").to_pylist()
+    assert len(rows) == 4
+    assert best["best_value"] == pytest.approx(min(r["rms_e_final"] for r in rows))
+    assert 5 <= best["best_params"]["gains.Kv"] <= 50
+
+
+def test_tune_reduces_the_objective_where_the_better_gain_is_known(tmp_path):
+    """PD on the arm from Kv = 5: the steady error falls as Kv grows (gravity / Kv), so the
+    tuner must raise Kv and cut J."""
+    result = nnfb("tune", "controller=pd", "gains.Kv=5", "sim.t_final=3",
+                  "record.final_window=1", "--params", "gains.Kv", "--steps", "6", "--lr", "0.3",
+                  cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    steps = [line for line in result.stdout.splitlines() if line.startswith("step")]
+    first_J = float(steps[0].split("J = ")[1].split()[0])
+    best_J = float(result.stdout.split("best J = ")[1].split()[0])
+    tuned = result.stdout.split("tuned overrides: ")[1].strip()
+    kv = float(tuned.split("gains.Kv=")[1])
+    assert best_J < 0.5 * first_J
+    assert kv > 10
+    bad = nnfb("tune", "controller=pd", "--params", "gains.Kq", cwd=tmp_path)
+    assert bad.returncode == 2 and "no parameter 'Kq'" in bad.stderr
+
+
+@pytest.mark.ray
+def test_ray_launcher_completes_two_members(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_ray_launcher", reason="the ray extra is not installed")
+    import os
+    import tempfile
+
+    temp = tmp_path / "ray"
+    temp.mkdir()
+    # Ray's socket paths must stay under 108 bytes: a short link to the test's folder
+    link = Path(tempfile.mkdtemp(prefix="r", dir="/tmp")) / "t"
+    link.symlink_to(temp)
+    try:
+        result, root = sweep(tmp_path, "ray", "hydra/launcher=ray",
+                             "+hydra.launcher.ray.init.num_cpus=2",
+                             "+hydra.launcher.ray.init.include_dashboard=false",
+                             f"+hydra.launcher.ray.init._temp_dir={link}",
+                             "controller=pd", "gains.Kv=10,20", "sim.t_final=1")
+    finally:
+        link.unlink()
+        os.rmdir(link.parent)
+    assert result.returncode == 0, result.stderr
+    rows = pq.read_table(root / "summary.parquet").to_pylist()
+    assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
+    assert all(r["status"] == "ok" for r in rows)
+    assert any(temp.iterdir()), "ray did not use the test's temporary folder"

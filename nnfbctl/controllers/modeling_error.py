@@ -32,7 +32,8 @@ from nnfbctl.pytree import component
 
 def model_bounds(model, samples=65):
     """``omega_M = sup_q ||M(q)||_F`` and ``C_V = sup ||Vm(q, u)||_2`` over unit ``u``, on a grid
-    (the two-link terms depend on ``q2`` only; the grid holds ``0`` and ``pi/2``, where they peak)."""
+    (the two-link terms depend on ``q2`` only; the grid holds ``0`` and ``pi/2``, where they
+    peak)."""
     angles = np.linspace(-np.pi, np.pi, samples)
     n = model.n_joints
     qs = np.stack(np.meshgrid(*[angles] * min(n, 2), indexing="ij"), -1).reshape(-1, min(n, 2))

@@ -1,6 +1,7 @@
 """Boundary-layer robust controller (000 "Robust Control"; CATALOG 3.3).
 
-    tau = f_hat(x) + Kv r - v_r,    v_r = -r F(x) / ||r||  if ||r|| >= eps,  -r F(x) / eps  otherwise
+    tau = f_hat(x) + Kv r - v_r,
+    v_r = -r F(x) / ||r||  if ||r|| >= eps,   -r F(x) / eps  otherwise
 
 ``f_hat = M0 zeta1 + Vm0 zeta2 + G0 + F0`` from a nominal model (the plant's structure with the
 parameters of ``nominal``, e.g. 000's assumed ``(a1, a2) = (4, 2)`` for the actual ``(3, 5)``), and

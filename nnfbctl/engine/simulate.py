@@ -225,3 +225,14 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
             signals = {k: v[i] for k, v in raw["signals"].items()}
             out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
     return out
+
+
+def logged_signals(components, *, t_final, dt, method="rk4", every=10, bound=1e6):
+    """The logged signals of one run as a pure, differentiable function of its components
+    (one scan over the whole run; for gradients through the closed loop)."""
+    n_steps = step_count(t_final, dt, every)
+    blocks = n_steps // every + 1
+    _, (signals, _) = _segment(components, _initial_carry(components), jnp.asarray(dt, float),
+                               jnp.asarray(bound, float), blocks=blocks, every=every,
+                               method=method)
+    return jnp.arange(blocks) * every * dt, signals

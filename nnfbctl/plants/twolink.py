@@ -94,8 +94,12 @@ class TwoLinkModel(RigidBodyModel):
             + g * a1 * c1
             + g * a2 * c12
         )
-        y22 = (a2**2 + a1 * a2 * c2) * zeta1[0] + a2**2 * zeta1[1] + a1 * a2 * s2 * qdot[0] * zeta2[0]
-        y22 = y22 + g * a2 * c12
+        y22 = (
+            (a2**2 + a1 * a2 * c2) * zeta1[0]
+            + a2**2 * zeta1[1]
+            + a1 * a2 * s2 * qdot[0] * zeta2[0]
+            + g * a2 * c12
+        )
         return jnp.array([[y11, y12], [jnp.zeros_like(y11), y22]])
 
     def parameter_names(self, friction=False):

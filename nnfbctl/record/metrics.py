@@ -14,7 +14,8 @@ def _rms(x, axis=0):
 
 def compute_metrics(traj, final_window):
     """Per-joint RMS of ``e`` over the run and over the last ``final_window`` seconds, max |e| in
-    that window (the whole run if it is shorter), RMS ``tau``, the final value of every ``*_norm`` and ``*_hat`` signal, status."""
+    that window (the whole run if it is shorter), RMS ``tau``, the final value of every
+    ``*_norm`` and ``*_hat`` signal, PE level, status."""
     m = {"status": traj.status, "t_end": float(traj.t[-1]) if traj.n_samples else 0.0,
          "final_window": final_window}
     if traj.t_diverged is not None:

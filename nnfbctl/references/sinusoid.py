@@ -1,7 +1,7 @@
 """Per-joint sinusoid ``qd_i(t) = A_i sin(w_i t + phi_i) + c_i`` (CATALOG 2), derivatives analytic.
 
-Presets: ``lewis`` (qd = (sin t, cos t), 000/002), ``ishihara`` (qd = 0.1 (cos pi t, sin pi t), 003),
-``sin`` (qd = (sin t, sin t), 004).
+Presets: ``lewis`` (qd = (sin t, cos t), 000/002), ``ishihara``
+(qd = 0.1 (cos pi t, sin pi t), 003), ``sin`` (qd = (sin t, sin t), 004).
 """
 
 import math

@@ -69,6 +69,22 @@ def value_overrides(overrides):
     return groups, values
 
 
+def validate_representatives(validate):
+    """Wrap a sweeper's ``validate_batch_is_legal`` to compose one member per distinct set of
+    config-group choices instead of every member: a 1000-member gain sweep would otherwise be
+    composed twice. Members refused for their values are recorded as failed by the launchers
+    and the sweep goes on."""
+
+    def validate_batch_is_legal(self, batch):
+        representatives = {}
+        for overrides in batch:
+            split = value_overrides(overrides)
+            representatives.setdefault(tuple(split[0]) if split else tuple(overrides), overrides)
+        return validate(self, list(representatives.values()))
+
+    return validate_batch_is_legal
+
+
 def structure_key(setup):
     components = (setup.plant, setup.controller, setup.reference)
     tree = jax.tree_util.tree_structure(components)
