@@ -3,7 +3,7 @@
 import sys
 
 
-def progress_bar(description, enabled=True):
+def progress_bar(description, enabled=True, unit="segment"):
     """A ``callback(done, total)`` drawing a tqdm bar on a terminal, or ``None``."""
     if not enabled or not sys.stderr.isatty():
         return None
@@ -13,8 +13,8 @@ def progress_bar(description, enabled=True):
 
     def update(done, total):
         if "bar" not in bar:
-            bar["bar"] = tqdm(total=total, desc=description, leave=False, unit="seg")
-        bar["bar"].n = done
+            bar["bar"] = tqdm(total=total, desc=description, leave=False, unit=unit)
+        bar["bar"].n = round(done, 2)
         bar["bar"].refresh()
         if done >= total:
             bar["bar"].close()

@@ -122,19 +122,21 @@ def _plan(t_final, dt, every):
 
 
 def _run(components, *, t_final, dt, method, every, bound, batched, progress):
+    """``batched`` is ``False`` for one run, else the pytree of batch axes of ``components``."""
     if method not in STEPPERS:
         raise ValueError(f"sim.integrator={method!r}: allowed {sorted(STEPPERS)}")
     n_steps, n_samples, n_segments, blocks = _plan(t_final, dt, every)
     segment = partial(_segment, blocks=blocks, every=every, method=method)
     init = _initial_carry
-    if batched:
-        segment = jax.vmap(segment, in_axes=(0, 0, None, None))
-        init = jax.vmap(_initial_carry)
+    if batched is not False:
+        segment = jax.vmap(segment, in_axes=(batched, 0, None, None))
+        init = jax.vmap(_initial_carry, in_axes=(batched,))
     dt_arr, bound_arr = jnp.asarray(dt, float), jnp.asarray(bound, float)
     carry = jax.jit(init)(components)
+    axes_key = str(batched) if batched is not False else False
     compiled, compile_seconds = _compile(
-        ("segment", batched, blocks, every, method), segment, components, carry, dt_arr, bound_arr
-    )
+        ("segment", axes_key, blocks, every, method), segment, components, carry, dt_arr,
+        bound_arr)
     pieces, status = [], "ok"
     start = time.perf_counter()
     try:
@@ -147,7 +149,7 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress):
         status = "interrupted"
     jax.block_until_ready(carry)
     simulate_seconds = time.perf_counter() - start
-    axis = 1 if batched else 0
+    axis = 0 if batched is False else 1
     if pieces:
         signals = {
             name: np.concatenate([p[0][name] for p in pieces], axis=axis) for name in pieces[0][0]
@@ -199,11 +201,25 @@ def simulate(plant, controller, reference, *, t_final=10.0, dt=1e-3, method="rk4
 
 
 def stack_components(items):
-    """Stack equal-structure pytrees into one with a leading batch axis."""
+    """Stack equal-structure pytrees into one with a leading batch axis, except leaves equal in
+    every member, which stay single (batch axis ``None``): the shared reference or plant of a
+    gain sweep is then computed once per step, not once per member. Returns
+    ``(stacked, axes)``, ``axes`` the pytree of batch axes for ``vmap``."""
     structures = {jax.tree_util.tree_structure(item) for item in items}
     if len(structures) != 1:
         raise ValueError("members differ in structure and cannot be batched together")
-    return jax.tree_util.tree_map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *items)
+
+    def stack(*xs):
+        first = np.asarray(xs[0])
+        if all(np.array_equal(first, np.asarray(x)) for x in xs[1:]):
+            return jnp.asarray(xs[0]), None
+        return jnp.stack([jnp.asarray(x) for x in xs]), 0
+
+    pairs = jax.tree_util.tree_map(stack, *items)
+    is_pair = lambda x: isinstance(x, tuple) and len(x) == 2 and (x[1] is None or x[1] == 0)
+    stacked = jax.tree_util.tree_map(lambda p: p[0], pairs, is_leaf=is_pair)
+    axes = jax.tree_util.tree_map(lambda p: p[1], pairs, is_leaf=is_pair)
+    return stacked, axes
 
 
 def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, method="rk4",
@@ -211,16 +227,22 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
     """Simulate several runs of one structure as vmapped calls of ``chunk_size`` members (all
     at once by default; the last chunk is padded so that one executable serves every chunk);
     returns a list of :class:`Trajectory`, one per member, each equal to the run alone to
-    round-off."""
+    round-off. ``progress(members_done, members)`` is called as segments finish."""
     members = list(zip(plants, controllers, references))
     chunk = len(members) if not chunk_size or chunk_size >= len(members) else int(chunk_size)
     out = []
     for first in range(0, len(members), chunk):
         part = members[first:first + chunk]
         padded = part + [part[-1]] * (chunk - len(part))
-        components = tuple(stack_components(list(c)) for c in zip(*padded))
+        stacked = [stack_components(list(c)) for c in zip(*padded)]
+        components = tuple(c for c, _ in stacked)
+        axes = tuple(a for _, a in stacked)
+        report = None
+        if progress is not None:
+            def report(done, total, first=first, size=len(part)):
+                progress(first + size * done / total, len(members))
         raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
-                   batched=True, progress=progress)
+                   batched=axes, progress=report)
         for i in range(len(part)):
             signals = {k: v[i] for k, v in raw["signals"].items()}
             out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))

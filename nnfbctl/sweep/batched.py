@@ -133,12 +133,12 @@ class BatchedSweep(Launcher):
                 groups[structure_key(m.setup)].append(m)
         log.info("Launching %d jobs as %d batched simulation(s)%s", len(members), len(groups),
                  " (metrics only: a large sweep)" if metrics_only else "")
-        bar, done = progress_bar("sweep members"), 0
+        bar, done = progress_bar("sweep", unit="member"), 0
         for group in groups.values():
-            self._simulate(group)
+            offset = done
+            self._simulate(group, None if bar is None else
+                           lambda d, _n, o=offset: bar(o + d, len(members)))
             done += len(group)
-            if bar:
-                bar(done, len(members))
         results = [self._finish(m) for m in members]
         log.info("%d members in %.1f s", len(members), time.perf_counter() - start)
         return results
@@ -184,7 +184,7 @@ class BatchedSweep(Launcher):
                 if value is not MISSING:
                     OmegaConf.update(cfg, key, value, merge=False)
 
-    def _simulate(self, group):
+    def _simulate(self, group, progress=None):
         from nnfbctl.engine.simulate import simulate_batch
         from nnfbctl.runner import run_simulation
 
@@ -197,7 +197,7 @@ class BatchedSweep(Launcher):
             [m.setup.plant for m in group], [m.setup.controller for m in group],
             [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
             method=sim["integrator"], every=every, bound=sim["bound"],
-            chunk_size=self.chunk_size)
+            chunk_size=self.chunk_size, progress=progress)
         for m, traj in zip(group, trajectories):
             m.trajectory = traj
 
