@@ -4,6 +4,12 @@ W1: twolink + nn, reference lewis, T = 10 s, RK4 dt = 1 ms (the foundation's wor
 Printed: warm simulate time (median), compile time (persistent cache off), cold end-to-end
 ``nnfb run`` in a fresh process with a warm persistent cache, and the warm time against scipy
 ``solve_ivp`` (RK45, rtol 1e-8) on the same closed loop.
+
+W2: 1000 runs of W1 with Kv = linspace(5, 50, 1000), as the command
+``nnfb run -m "gains.Kv=range(5,50,0.045)" record.sinks=[metrics]`` (batched launcher): wall time
+and peak memory of the whole command; against it the per-process path (one ``nnfb run`` per
+member, what a hand-written script or Hydra's basic launcher does) timed on 20 members and
+extrapolated to 1000.
 """
 
 import argparse
@@ -17,6 +23,8 @@ from pathlib import Path
 
 TARGET_WARM = 0.05
 TARGET_COLD = 3.0
+TARGET_W2_SECONDS = 16.0
+TARGET_W2_GB = 4.0
 
 
 def w1_components():
@@ -66,6 +74,37 @@ def bench_cold(repeats):
     return {"cold_first": times[0], "cold": statistics.median(times[1:])}
 
 
+MEASURE = """import resource, subprocess, sys, time
+start = time.perf_counter()
+code = subprocess.run(sys.argv[1:], capture_output=True).returncode
+print(time.perf_counter() - start, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, code)
+"""
+
+
+def measured(cmd, cwd):
+    """Wall seconds and peak resident memory (MB) of a command."""
+    out = subprocess.run([sys.executable, "-c", MEASURE, *cmd], cwd=cwd, check=True,
+                         capture_output=True, text=True).stdout.split()
+    if out[2] != "0":
+        raise RuntimeError(f"{' '.join(cmd)} failed")
+    return float(out[0]), float(out[1]) / 1024
+
+
+def bench_w2(members, subset):
+    exe = str(Path(sys.executable).with_name("nnfb"))
+    step = 45.0 / members
+    with tempfile.TemporaryDirectory() as tmp:
+        batched = measured([exe, "run", "-m", f"gains.Kv=range(5,50,{step:g})",
+                            "record.sinks=[metrics]"], tmp)
+        start = time.perf_counter()
+        for kv in [5 + 45.0 * i / (subset - 1) for i in range(subset)]:
+            subprocess.run([exe, "run", f"gains.Kv={kv}", "record.sinks=[metrics]",
+                            f"hydra.run.dir=single/{kv}"], cwd=tmp, check=True,
+                           capture_output=True)
+        per_process = (time.perf_counter() - start) / subset * members
+    return {"batched": batched[0], "peak_mb": batched[1], "per_process": per_process}
+
+
 def line(name, value, unit="s", target=None, note=""):
     verdict = ""
     if target is not None:
@@ -76,6 +115,9 @@ def line(name, value, unit="s", target=None, note=""):
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="make bench", description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--members", type=int, default=1000, help="W2 sweep size (1000)")
+    parser.add_argument("--subset", type=int, default=20, help="W2 per-process subset (20)")
+    parser.add_argument("--skip-w2", action="store_true", help="only W1")
     args = parser.parse_args(argv)
     print("nnfb benchmark (one run; ratios use numbers measured here)")
     print(f"  machine: {os.cpu_count()} CPUs, python {sys.version.split()[0]}")
@@ -90,6 +132,14 @@ def main(argv=None):
     line("ratio warm / solve_ivp", w1["warm"] / w1["solve_ivp"], unit="x")
     line("cold end-to-end nnfb run, first (fills cache)", cold["cold_first"])
     line("cold end-to-end nnfb run, warm cache (median)", cold["cold"], target=TARGET_COLD)
+    if args.skip_w2:
+        return 0
+    w2 = bench_w2(args.members, args.subset)
+    print(f"W2: {args.members} runs of W1, Kv = linspace(5, 50), record.sinks=[metrics]")
+    line("batched sweep, whole command", w2["batched"], target=TARGET_W2_SECONDS)
+    line("batched sweep, peak memory", w2["peak_mb"] / 1024, unit="GB", target=TARGET_W2_GB)
+    line(f"per-process path ({args.subset} members, extrapolated)", w2["per_process"])
+    line("ratio per-process / batched", w2["per_process"] / w2["batched"], unit="x")
     return 0
 
 

@@ -180,3 +180,25 @@ def test_bad_parameters_are_refused(overrides, message):
     with pytest.raises(ConfigError) as info:
         build(compose_experiment(None, *overrides))
     assert message in str(info.value)
+
+
+def test_adaptive_robust_handles_unmodelled_friction_better_than_adaptive_alone():
+    """000 "adaptive plus robust": Coulomb friction (norm sqrt 2) outside the regressor; the
+    robust term with the bound F = 3 keeps ||r|| within 2 eps and its RMS under half of what the
+    adaptive law alone leaves."""
+    friction = ["plant.friction_coulomb=[1.0,1.0]", "reference=sin", "sim.t_final=15"]
+    _, adaptive = run_experiment_file(None, "controller=adaptive_lip", *friction)
+    setup, both = run_experiment_file(None, "controller=adaptive_robust",
+                                      "controller.bound=[3,0,0]", "controller.eps=0.02",
+                                      *friction)
+    late = adaptive.t >= 10
+    r_adaptive = np.linalg.norm(adaptive["r"][late], axis=1)
+    r_both = np.linalg.norm(both["r"][late], axis=1)
+    assert r_both.max() <= 2 * float(setup.controller.eps)
+    assert rms(r_both) < 0.5 * rms(r_adaptive)
+
+
+def test_craig_lyapunov_function_decreases_overall():
+    _, traj = run_experiment_file("adaptive_ct_craig")
+    V = traj["lyapunov"]
+    assert V[-1] < 0.05 * V[0]

@@ -62,7 +62,7 @@ class AdaptiveComputedTorque:
     Kv: jnp.ndarray
     Lam: jnp.ndarray
     Gamma: jnp.ndarray
-    P_error: jnp.ndarray  # B^T P: the last n rows of P
+    P: jnp.ndarray
     lower: jnp.ndarray
     upper: jnp.ndarray
     theta0: jnp.ndarray
@@ -84,10 +84,9 @@ class AdaptiveComputedTorque:
             raise ConfigError("theta0", f"the box [lower, upper] = [{np.asarray(lower).tolist()}, "
                               f"{np.asarray(upper).tolist()}] excludes the initial estimate "
                               f"{np.asarray(theta0).tolist()}")
-        n = plant.n_joints
         P = lyapunov_P(Kp, Kv, None if Q is None else np.asarray(Q, float))
         return cls(plant.model, Kp, Kv, Lam, adaptation_gain("Gamma", Gamma, len(names)),
-                   jnp.asarray(P[n:, :]), lower, upper, theta0, names, bool(estimate_friction))
+                   jnp.asarray(P), lower, upper, theta0, names, bool(estimate_friction))
 
     def initial_state(self):
         return self.theta0
@@ -108,10 +107,17 @@ class AdaptiveComputedTorque:
         err = filtered_errors(meas, ref, self.Lam)
         W = self.model.regressor(meas.q, meas.qdot, qddot, meas.qdot, self.estimate_friction)
         M_hat = self.estimated_model(z).M(meas.q)
-        weighted_error = mv(self.P_error, jnp.concatenate([err.e, err.edot]))
+        n = err.e.shape[0]
+        weighted_error = mv(self.P[n:, :], jnp.concatenate([err.e, err.edot]))  # B^T P e_vec
         theta_dot = mv(self.Gamma, W.T @ solve_inertia(M_hat, weighted_error))
         return project_onto_box(z, theta_dot, self.lower, self.upper)
 
     def diagnostics(self, plant, t, meas, ref, z):
+        """Parameter error and the Lyapunov function ``V = e_vec^T P e_vec + theta~^T
+        Gamma^-1 theta~`` of 004's derivation."""
+        err = filtered_errors(meas, ref, self.Lam)
         theta_error = plant.model.parameter_vector(self.estimate_friction) - z
-        return {"param_error_norm": jnp.linalg.norm(theta_error)}
+        e_vec = jnp.concatenate([err.e, err.edot])
+        lyapunov = e_vec @ self.P @ e_vec + theta_error @ jnp.linalg.solve(self.Gamma,
+                                                                           theta_error)
+        return {"param_error_norm": jnp.linalg.norm(theta_error), "lyapunov": lyapunov}

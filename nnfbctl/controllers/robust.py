@@ -70,3 +70,8 @@ class Robust:
         v_r = boundary_layer_term(err.r, F, self.eps)
         tau = f_hat + mv(self.Kv, err.r) - v_r
         return tau, NO_STATE, {"bound_F": F, "r_norm": jnp.linalg.norm(err.r)}
+
+    def diagnostics(self, plant, t, meas, ref, z):
+        """``L = r^T M r / 2`` (000's ``L = r^T r / 2`` for unit inertia)."""
+        err = filtered_errors(meas, ref, self.Lam)
+        return {"lyapunov": 0.5 * err.r @ plant.model_at(t).M(meas.q) @ err.r}
