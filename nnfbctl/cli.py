@@ -4,6 +4,7 @@
     nnfb view [RUN] [--web]     open a run's recording.rrd in the Rerun viewer
     nnfb ls [-n N]              recent runs with headline metrics
     nnfb show [RUN]             a run's overrides, config and metrics
+    nnfb plot [RUN] [-o PNG]    static figures of a run (angles, errors, torques, learning)
     nnfb list [GROUP]           options of each config group
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
@@ -16,7 +17,7 @@ import os
 import sys
 from pathlib import Path
 
-SUBCOMMANDS = ("run", "view", "ls", "show", "list", "summary", "tune")
+SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune")
 GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
 
 
@@ -142,6 +143,25 @@ def cmd_show(argv):
     return 0
 
 
+def cmd_plot(argv):
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.record.figures import plot_run
+    from nnfbctl.runs import resolve_run
+
+    parser = argparse.ArgumentParser(prog="nnfb plot", description="static figures of a run")
+    parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
+    parser.add_argument("-o", "--output", help="PNG path (default: RUN/figure.png)")
+    args = parser.parse_args(argv)
+    try:
+        run = resolve_run(args.run)
+    except ConfigError as err:
+        return _fail(str(err).split(": ", 1)[-1])
+    if not (run / "timeseries.parquet").exists():
+        return _fail(f"{run} has no timeseries.parquet (was 'parquet' in record.sinks?)")
+    print(f"figure: {plot_run(run, args.output)}")
+    return 0
+
+
 def cmd_view(argv):
     from nnfbctl.errors import ConfigError
     from nnfbctl.runs import resolve_run
@@ -205,6 +225,7 @@ def main(argv=None):
         return 0
     command, rest = argv[0], argv[1:]
     commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
+                "plot": cmd_plot,
                 "view": cmd_view, "summary": cmd_summary,
                 "tune": cmd_tune}
     if command not in commands:

@@ -170,4 +170,12 @@ def test_bash_completion_completes_run_overrides(tmp_path):
                          timeout=120)
     assert "plant=twolink" in out.stdout, out.stderr
     first = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb "})
-    assert first.stdout.split() == ["run", "view", "ls", "show", "list", "summary", "tune"]
+    assert first.stdout.split() == ["run", "view", "ls", "show", "plot", "list", "summary",
+                                    "tune"]
+
+
+def test_plot_writes_a_figure(single_run, tmp_path):
+    cwd, _, _ = single_run
+    result = nnfb("plot", "outputs/one", "-o", str(tmp_path / "f.png"), cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -239,7 +239,9 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
         axes = tuple(a for _, a in stacked)
         report = None
         if progress is not None:
-            def report(done, total, first=first, size=len(part)):
+            size = len(part)
+
+            def report(done, total, first=first, size=size):
                 progress(first + size * done / total, len(members))
         raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
                    batched=axes, progress=report)
