@@ -11,14 +11,14 @@ Linear in the parameters ``theta = [c1, c2, Fc, k1, k3]`` with the regressor
 import jax.numpy as jnp
 
 from nnfbctl.errors import require_positive
-from nnfbctl.plants.mechanical import MechanicalPlant, RigidBodyModel
+from nnfbctl.plants.mechanical import MechanicalPlant, UnitInertiaModel
 from nnfbctl.pytree import component, static
 
 PARAMETERS = ("c1", "c2", "Fc", "k1", "k3")
 
 
 @component
-class Lagrange1Model(RigidBodyModel):
+class Lagrange1Model(UnitInertiaModel):
     c1: jnp.ndarray
     c2: jnp.ndarray
     Fc: jnp.ndarray
@@ -27,11 +27,7 @@ class Lagrange1Model(RigidBodyModel):
     eps_friction: jnp.ndarray
     n_joints: int = static(1)
 
-    def M(self, q):
-        return jnp.ones((1, 1))
-
-    def Vm(self, q, qdot):
-        return jnp.zeros((1, 1))
+    PARAMETERS = PARAMETERS
 
     def G(self, q):
         return self.k1 * q + self.k3 * q**3
@@ -40,18 +36,9 @@ class Lagrange1Model(RigidBodyModel):
         return (self.c1 * qdot + self.c2 * qdot * jnp.abs(qdot)
                 + self.Fc * jnp.tanh(qdot / self.eps_friction))
 
-    def parameter_names(self, friction=False):
-        return PARAMETERS
-
-    def parameter_vector(self, friction=False):
-        return jnp.stack([getattr(self, name) for name in PARAMETERS])
-
     def regressor(self, q, qdot, zeta1, zeta2, friction=False):
         columns = [qdot, qdot * jnp.abs(qdot), jnp.tanh(qdot / self.eps_friction), q, q**3]
         return jnp.stack(columns, axis=1)
-
-    def known_terms(self, q, qdot, zeta1, zeta2):
-        return zeta1
 
 
 class Lagrange1:

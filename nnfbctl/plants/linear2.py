@@ -9,23 +9,19 @@ the unit-inertia term ``zeta1``.
 
 import jax.numpy as jnp
 
-from nnfbctl.plants.mechanical import MechanicalPlant, RigidBodyModel
+from nnfbctl.plants.mechanical import MechanicalPlant, UnitInertiaModel
 from nnfbctl.pytree import component, static
 
 PARAMETERS = ("a1", "a2")
 
 
 @component
-class Linear2Model(RigidBodyModel):
+class Linear2Model(UnitInertiaModel):
     a1: jnp.ndarray
     a2: jnp.ndarray
     n_joints: int = static(1)
 
-    def M(self, q):
-        return jnp.ones((1, 1))
-
-    def Vm(self, q, qdot):
-        return jnp.zeros((1, 1))
+    PARAMETERS = PARAMETERS
 
     def G(self, q):
         return self.a2 * q
@@ -33,17 +29,8 @@ class Linear2Model(RigidBodyModel):
     def F(self, qdot):
         return self.a1 * qdot
 
-    def parameter_names(self, friction=False):
-        return PARAMETERS
-
-    def parameter_vector(self, friction=False):
-        return jnp.stack([self.a1, self.a2])
-
     def regressor(self, q, qdot, zeta1, zeta2, friction=False):
         return jnp.stack([qdot, q], axis=1)
-
-    def known_terms(self, q, qdot, zeta1, zeta2):
-        return zeta1
 
 
 class Linear2:

@@ -65,6 +65,28 @@ class RigidBodyModel:
         return replace(self, **{name: jnp.asarray(v, float) for name, v in zip(names, values)})
 
 
+class UnitInertiaModel(RigidBodyModel):
+    """A one-DOF model ``yddot + F(ydot) + G(y) = u`` (``M = 1``, ``Vm = 0``) whose parameters
+    ``PARAMETERS`` enter linearly; the unit-inertia term ``zeta1`` is the known part of ``f``."""
+
+    PARAMETERS = ()
+
+    def M(self, q):
+        return jnp.ones((1, 1))
+
+    def Vm(self, q, qdot):
+        return jnp.zeros((1, 1))
+
+    def parameter_names(self, friction=False):
+        return self.PARAMETERS
+
+    def parameter_vector(self, friction=False):
+        return jnp.stack([getattr(self, name) for name in self.PARAMETERS])
+
+    def known_terms(self, q, qdot, zeta1, zeta2):
+        return zeta1
+
+
 DISTURBANCES = ("none", "sine", "noise")
 
 
