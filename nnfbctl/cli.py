@@ -62,15 +62,18 @@ def completion(args):
     return 0
 
 
-def describe(path):
-    """The first comment line of a config file."""
+def describe(path, width=110):
+    """The first comment block of a config file, on one line."""
+    words = []
     for line in Path(path).read_text().splitlines():
         text = line.strip()
-        if text.startswith("#") and not text.startswith("# @package"):
-            return text.lstrip("# ").strip()
-        if text and not text.startswith("#"):
+        if text.startswith("# @package"):
+            continue
+        if not text.startswith("#"):
             break
-    return ""
+        words.append(text.lstrip("#").strip())
+    text = " ".join(w for w in words if w)
+    return text if len(text) <= width else text[: width - 3].rsplit(" ", 1)[0] + " ..."
 
 
 def cmd_list(argv):
@@ -190,6 +193,8 @@ def cmd_summary(argv):
     parser.add_argument("sweep", nargs="?", help="sweep folder (default: the latest)")
     parser.add_argument("--sort", help="metric to sort by (ascending)")
     parser.add_argument("--desc", action="store_true", help="sort descending")
+    parser.add_argument("--metrics", help="comma-separated columns to show (default: status, "
+                        "rms_e, rms_e_final and final estimates)")
     parser.add_argument("--plot", metavar="METRIC", help="write a PNG of METRIC against --x")
     parser.add_argument("--x", metavar="KEY", help="swept key on the horizontal axis")
     parser.add_argument("-o", "--output", help="PNG path (default: in the sweep folder)")
@@ -198,7 +203,8 @@ def cmd_summary(argv):
         sweep = report.resolve_sweep(args.sweep)
         rows = report.load(sweep)
         print(f"sweep: {sweep}  ({len(rows)} members)")
-        print(report.table(rows, sort=args.sort, descending=args.desc))
+        metrics = [m.strip() for m in args.metrics.split(",")] if args.metrics else None
+        print(report.table(rows, sort=args.sort, descending=args.desc, metrics=metrics))
         if args.plot:
             if not args.x:
                 return _fail("--plot needs --x KEY (a swept key)")

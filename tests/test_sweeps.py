@@ -180,3 +180,21 @@ def test_ray_launcher_completes_two_members(tmp_path):
     assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
     assert all(r["status"] == "ok" for r in rows)
     assert any(temp.iterdir()), "ray did not use the test's temporary folder"
+
+
+def test_modeling_error_experiment_sweep_and_its_summary(tmp_path):
+    """003 Fig. 5 as the experiment runs it: a two-member sweep (one member per structure) whose
+    summary ranks the modeling-error controller first on the run's RMS error."""
+    result = nnfb("run", "experiment=modeling_error_vs_adaptive", "hydra.sweep.dir=multirun/me",
+                  cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    rows = pq.read_table(tmp_path / "multirun" / "me" / "summary.parquet").to_pylist()
+    by = {r["controller"]: r for r in rows}
+    assert set(by) == {"modeling_error", "slotine_li"}
+    assert by["modeling_error"]["rms_e"] <= by["slotine_li"]["rms_e"]
+    assert by["modeling_error"]["gain_condition_003.satisfied"] is True
+    for row in rows:
+        assert row["final_m1_hat"] == pytest.approx(0.8, rel=1e-2)
+    shown = nnfb("summary", "multirun/me", "--sort", "rms_e", cwd=tmp_path)
+    assert shown.stdout.splitlines()[2].split()[1] == "modeling_error"
+    assert "final_m2_hat" in shown.stdout.splitlines()[1]

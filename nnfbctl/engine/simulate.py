@@ -122,15 +122,17 @@ def _plan(t_final, dt, every):
 
 
 def _run(components, *, t_final, dt, method, every, bound, batched, progress):
-    """``batched`` is ``False`` for one run, else the pytree of batch axes of ``components``."""
+    """``batched`` is ``False`` for one run, else ``(axes, members)``: the pytree of batch axes
+    of ``components`` and the batch size."""
     if method not in STEPPERS:
         raise ValueError(f"sim.integrator={method!r}: allowed {sorted(STEPPERS)}")
     n_steps, n_samples, n_segments, blocks = _plan(t_final, dt, every)
     segment = partial(_segment, blocks=blocks, every=every, method=method)
     init = _initial_carry
     if batched is not False:
-        segment = jax.vmap(segment, in_axes=(batched, 0, None, None))
-        init = jax.vmap(_initial_carry, in_axes=(batched,))
+        axes, members = batched
+        segment = jax.vmap(segment, in_axes=(axes, 0, None, None), axis_size=members)
+        init = jax.vmap(_initial_carry, in_axes=(axes,), axis_size=members)
     dt_arr, bound_arr = jnp.asarray(dt, float), jnp.asarray(bound, float)
     carry = jax.jit(init)(components)
     axes_key = str(batched) if batched is not False else False
@@ -244,7 +246,7 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
             def report(done, total, first=first, size=size):
                 progress(first + size * done / total, len(members))
         raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
-                   batched=axes, progress=report)
+                   batched=(axes, chunk), progress=report)
         for i in range(len(part)):
             signals = {k: v[i] for k, v in raw["signals"].items()}
             out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))

@@ -69,8 +69,16 @@ def _fmt(value):
     return "-" if value is None else str(value)
 
 
-def table(rows, sort=None, descending=False, metrics=DEFAULT_METRICS):
+def default_metrics(rows):
+    """Status, errors, and the final estimates where the members have them."""
+    estimates = sorted({k for row in rows for k in row
+                        if k.startswith("final_") and k.endswith("_hat")})
+    return (*DEFAULT_METRICS, *estimates)
+
+
+def table(rows, sort=None, descending=False, metrics=None):
     keys = swept_keys(rows)
+    metrics = metrics or default_metrics(rows)
     if sort:
         if not any(sort in row for row in rows):
             available = sorted({k for row in rows for k, v in row.items()
