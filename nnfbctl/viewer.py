@@ -3,11 +3,20 @@
 
 import os
 import shutil
-import subprocess
 import sys
 
 
 def rerun_executable():
+    """The viewer binary itself (not its Python wrapper), so that it can replace this process
+    and a signal to nnfb reaches it."""
+    try:
+        import rerun_cli
+
+        binary = os.path.join(os.path.dirname(rerun_cli.__file__), "rerun")
+        if os.access(binary, os.X_OK):
+            return binary
+    except ImportError:
+        pass
     here = os.path.join(os.path.dirname(sys.executable), "rerun")
     return here if os.path.exists(here) else shutil.which("rerun")
 
@@ -33,7 +42,5 @@ def view(rrd, web=False, port=9090):
         cmd = web_command(exe, rrd, port)
     else:
         cmd = [exe, str(rrd)]
-    try:
-        return subprocess.call(cmd)
-    except KeyboardInterrupt:
-        return 0
+    sys.stdout.flush()
+    os.execv(cmd[0], cmd)

@@ -152,11 +152,40 @@ def test_list_ls_show_and_view_of_a_missing_run(single_run):
         assert "no run folder 'no-such-run'" in missing.stderr
 
 
-def test_view_serves_web_viewer_on_loopback_only(single_run, monkeypatch):
-    from nnfbctl.viewer import web_command
+def test_view_serves_web_viewer_on_loopback_only(single_run):
+    """Without a display, nnfb view serves the web viewer on 127.0.0.1 and prints its URL."""
+    import shutil
+    import socket
+    import time
+    import urllib.request
 
-    cmd = web_command("rerun", Path("x.rrd"), 9090)
-    assert cmd[cmd.index("--bind") + 1] == "127.0.0.1"
+    cwd, _, _ = single_run
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    exe = Path(os.sys.executable).with_name("nnfb")
+    proc = subprocess.Popen([str(exe), "view", "--port", str(port)], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        first = proc.stdout.readline()
+        assert f"http://127.0.0.1:{port}/" in first
+        status = None
+        for _ in range(60):
+            try:
+                status = urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2).status
+                break
+            except OSError:
+                time.sleep(0.5)
+        assert status == 200
+        listening = subprocess.run(["ss", "-ltn"], capture_output=True, text=True).stdout \
+            if shutil.which("ss") else ""
+        for line in listening.splitlines():
+            if f":{port} " in line:
+                assert "127.0.0.1:" in line, line
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
 
 
 def test_bash_completion_completes_run_overrides(tmp_path):
