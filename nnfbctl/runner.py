@@ -3,9 +3,7 @@
 import logging
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
-from nnfbctl.config.build import build
+from nnfbctl.config.build import build, config_text
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.progress import progress_bar
 from nnfbctl.record.diagnostics import add_pe_level
@@ -81,7 +79,6 @@ def report(out_dir, metrics):
 def run_experiment(cfg, out_dir, choices=None):
     setup = build(cfg)
     traj = run_simulation(setup)
-    metrics = write_outputs(out_dir, traj, setup, OmegaConf.to_yaml(cfg, resolve=True),
-                            choices or {})
+    metrics = write_outputs(out_dir, traj, setup, config_text(cfg), choices or {})
     report(out_dir, metrics)
     return metrics

@@ -198,3 +198,18 @@ def test_modeling_error_experiment_sweep_and_its_summary(tmp_path):
     shown = nnfb("summary", "multirun/me", "--sort", "rms_e", cwd=tmp_path)
     assert shown.stdout.splitlines()[2].split()[1] == "modeling_error"
     assert "final_m2_hat" in shown.stdout.splitlines()[1]
+
+
+def test_worker_processes_give_the_same_members(tmp_path):
+    """A group of at least two chunks is split over worker processes; the members equal the
+    in-process batched run."""
+    args = ["controller=nn", "gains.Kv=10,15,20,25", "sim.t_final=1", "record.sinks=[metrics]"]
+    workers, root_w = sweep(tmp_path, "workers", "hydra.launcher.chunk_size=2",
+                            "hydra.launcher.workers=2", *args)
+    single, root_s = sweep(tmp_path, "single", *args)
+    assert workers.returncode == 0 and single.returncode == 0, workers.stderr + single.stderr
+    assert "4 members in 2 worker processes" in workers.stdout + workers.stderr
+    for a, b in zip(member_dirs(root_w), member_dirs(root_s)):
+        ma, mb = (json.loads((p / "metrics.json").read_text()) for p in (a, b))
+        for key in ("rms_e_1", "rms_e_final_2", "final_W_norm", "max_V_norm"):
+            assert ma[key] == pytest.approx(mb[key], rel=1e-10), key

@@ -5,6 +5,7 @@
 * Values are checked by the components themselves and reported under their group's key.
 """
 
+import functools
 import importlib
 import inspect
 from dataclasses import dataclass
@@ -21,9 +22,12 @@ COMPONENT_GROUPS = ("plant", "controller", "reference")
 
 
 def check_targets(node, path=""):
-    """Refuse any ``_target_`` outside the package, anywhere in the config."""
+    """Refuse any ``_target_`` outside the package, anywhere in the job's config (Hydra's own
+    ``hydra`` node, with its launcher and sweeper targets, is not the job's)."""
     if isinstance(node, DictConfig):
         for key in node.keys():
+            if not path and key == "hydra":
+                continue
             child_path = f"{path}.{key}" if path else str(key)
             if key == "_target_":
                 target = node[key]
@@ -40,6 +44,7 @@ def check_targets(node, path=""):
             check_targets(item, f"{path}[{i}]")
 
 
+@functools.lru_cache(maxsize=256)
 def resolve_target(path, key):
     module_path, _, attr = path.rpartition(".")
     obj = None
@@ -80,11 +85,16 @@ def _type_error(default, value):
     return None
 
 
+@functools.lru_cache(maxsize=256)
+def _signature(target):
+    return inspect.signature(target)
+
+
 def build_component(node, group, **context):
     """Call the node's ``_target_`` with its keys plus the ``context`` values it accepts."""
     params = OmegaConf.to_container(node, resolve=True)
     target = resolve_target(params.pop("_target_"), f"{group}._target_")
-    signature = inspect.signature(target)
+    signature = _signature(target)
     accepted = [
         name for name, p in signature.parameters.items()
         if name not in context and p.kind is not inspect.Parameter.VAR_KEYWORD
@@ -136,6 +146,20 @@ def check_record(record, t_final):
 def build_gains(gains, n):
     return {name: jnp.asarray(gain_matrix(f"gains.{name}", value, n))
             for name, value in gains.items()}
+
+
+def config_text(cfg):
+    """The job's resolved config as YAML (without Hydra's own node)."""
+    import yaml
+
+    job = {}
+    for key in cfg:
+        if key != "hydra":
+            value = cfg[key]
+            is_node = isinstance(value, DictConfig | ListConfig)
+            job[key] = OmegaConf.to_container(value, resolve=True) if is_node else value
+    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+    return yaml.dump(job, Dumper=dumper, sort_keys=False, default_flow_style=False)
 
 
 def build(cfg):

@@ -4,7 +4,8 @@ The closed loop is a long chain of tiny fused kernels; spread over a thread pool
 costs more than the kernel (measured on 2 cores: 0.12 s against 0.07 s for the W1 run). XLA sizes
 its pool from the CPU affinity at backend start, so the process is pinned to one core (chosen by
 pid, so that parallel workers spread) while the backend starts, then released: the pool's
-threads stay there, the rest of the process does not.
+threads stay there, the rest of the process does not. ``NNFB_XLA_CORE`` picks the core (the
+batched launcher gives each of its worker processes its own).
 """
 
 import os
@@ -18,7 +19,7 @@ def start_cpu_backend():
     count = max(1, min(int(threads), len(full)))
     if count >= len(full):
         return
-    start = (os.getpid() * count) % len(full)
+    start = int(os.environ.get("NNFB_XLA_CORE", os.getpid() * count)) % len(full)
     cores = {full[(start + i) % len(full)] for i in range(count)}
     os.sched_setaffinity(0, cores)
     try:

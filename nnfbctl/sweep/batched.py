@@ -15,10 +15,13 @@ simulation.
    callbacks are not written or called).
 
 Sweeps of more than ``large_sweep`` members write only ``metrics.json`` per member unless the
-sweep sets ``record.sinks`` itself.
+sweep sets ``record.sinks`` itself. A group of at least ``2 * chunk_size`` members is split
+over ``workers`` processes (default: one per CPU core), each with its XLA pool on its own core.
 """
 
 import logging
+import os
+import re
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -29,7 +32,7 @@ from hydra.core.utils import JobReturn, JobStatus, configure_log, filter_overrid
 from hydra.plugins.launcher import Launcher
 from omegaconf import OmegaConf, open_dict
 
-from nnfbctl.config.build import build
+from nnfbctl.config.build import build, config_text
 from nnfbctl.errors_cli import one_line
 from nnfbctl.progress import progress_bar
 from nnfbctl.record.metrics import write_metrics
@@ -51,12 +54,27 @@ class Member:
         self.error = None
 
 
+NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+SIMPLE_KEY = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)+$")
+
+
+def _number(text):
+    return int(text) if re.fullmatch(r"[+-]?\d+", text) else float(text)
+
+
 def value_overrides(overrides):
     """``(group_overrides, {key: value})`` when every non-group override sets an existing key's
-    value, else ``None`` (the member is composed by Hydra in full)."""
-    parsed = OverridesParser.create().parse_overrides(list(overrides))
-    groups, values = [], {}
-    for item, text in zip(parsed, overrides):
+    value, else ``None`` (the member is composed by Hydra in full). Plain ``key.path=number``
+    overrides, the bulk of a gain sweep, are read directly; the rest by Hydra's parser."""
+    groups, values, rest = [], {}, []
+    for text in overrides:
+        key, sep, value = text.partition("=")
+        if sep and SIMPLE_KEY.match(key) and not key.startswith("hydra.") and NUMBER.match(value):
+            values[key] = _number(value)
+        else:
+            rest.append(text)
+    parsed = OverridesParser.create().parse_overrides(rest) if rest else []
+    for item, text in zip(parsed, rest):
         key = item.key_or_group
         if item.is_add() or item.is_delete() or item.is_force_add() or item.package:
             return None
@@ -94,15 +112,49 @@ def structure_key(setup):
             setup.record["every"])
 
 
-def job_part(cfg):
-    """The config without its ``hydra`` node (what the task function sees)."""
-    return OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+def _start_worker(core):
+    os.environ["NNFB_XLA_CORE"] = str(core)
+    import nnfbctl  # noqa: F401  (starts the backend on that core)
+
+
+def _simulate_part(plants, controllers, references, options):
+    from nnfbctl.engine.simulate import simulate_batch
+
+    return simulate_batch(plants, controllers, references, **options)
+
+
+def simulate_in_workers(group, workers, options, progress=None):
+    """Split a group into contiguous parts simulated by ``workers`` fresh processes."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    bounds = [round(i * len(group) / workers) for i in range(workers + 1)]
+    context = multiprocessing.get_context("spawn")
+    pools = [ProcessPoolExecutor(1, mp_context=context, initializer=_start_worker,
+                                 initargs=(core,)) for core in range(workers)]
+    try:
+        futures = []
+        for pool, lo, hi in zip(pools, bounds, bounds[1:]):
+            part = group[lo:hi]
+            futures.append(pool.submit(
+                _simulate_part, [m.setup.plant for m in part],
+                [m.setup.controller for m in part], [m.setup.reference for m in part], options))
+        out = []
+        for future, hi in zip(futures, bounds[1:]):
+            out.extend(future.result())
+            if progress is not None:
+                progress(hi, len(group))
+        return out
+    finally:
+        for pool in pools:
+            pool.shutdown()
 
 
 class BatchedSweep(Launcher):
-    def __init__(self, chunk_size=256, large_sweep=50):
+    def __init__(self, chunk_size=256, large_sweep=50, workers=None):
         self.chunk_size = int(chunk_size)
         self.large_sweep = int(large_sweep)
+        self.workers = int(workers) if workers else len(os.sched_getaffinity(0))
         self.config = self.hydra_context = self.task_function = None
         self._bases = {}
 
@@ -175,10 +227,9 @@ class BatchedSweep(Launcher):
                 if saved[key] is MISSING:
                     raise ValueError(f"{key}: no such key")
                 OmegaConf.update(cfg, key, value, merge=False)
-            job = job_part(cfg)
-            m.config_yaml = OmegaConf.to_yaml(job, resolve=True)
-            m.objective = job.get("objective")
-            m.setup = build(job)
+            m.config_yaml = config_text(cfg)
+            m.objective = cfg.get("objective")
+            m.setup = build(cfg)
         finally:
             for key, value in saved.items():
                 if value is not MISSING:
@@ -193,11 +244,16 @@ class BatchedSweep(Launcher):
             for m in group:
                 m.trajectory = run_simulation(m.setup)
             return
-        trajectories = simulate_batch(
-            [m.setup.plant for m in group], [m.setup.controller for m in group],
-            [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
-            method=sim["integrator"], every=every, bound=sim["bound"],
-            chunk_size=self.chunk_size, progress=progress)
+        options = dict(t_final=sim["t_final"], dt=sim["dt"], method=sim["integrator"],
+                       every=every, bound=sim["bound"], chunk_size=self.chunk_size)
+        workers = min(self.workers, len(group) // self.chunk_size)
+        if workers > 1:
+            log.info("simulating %d members in %d worker processes", len(group), workers)
+            trajectories = simulate_in_workers(group, workers, options, progress)
+        else:
+            trajectories = simulate_batch(
+                [m.setup.plant for m in group], [m.setup.controller for m in group],
+                [m.setup.reference for m in group], progress=progress, **options)
         for m, traj in zip(group, trajectories):
             m.trajectory = traj
 
