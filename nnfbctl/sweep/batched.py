@@ -195,8 +195,13 @@ class BatchedSweep(Launcher):
         log.info("%d members in %.1f s", len(members), time.perf_counter() - start)
         return results
 
+    def _fast_path_allowed(self):
+        """A member folder named after the overrides needs Hydra's own composition."""
+        sweep = OmegaConf.to_container(self.config.hydra.sweep, resolve=False)
+        return "override_dirname" not in str(sweep.get("subdir", ""))
+
     def _prepare(self, m, metrics_only):
-        split = value_overrides(m.overrides)
+        split = value_overrides(m.overrides) if self._fast_path_allowed() else None
         try:
             if split is None:
                 cfg = self.hydra_context.config_loader.load_sweep_config(self.config, m.overrides)
