@@ -124,7 +124,7 @@ def main(argv=None):
     w1 = bench_w1(args.repeats)
     cold = bench_cold(3)
     print("W1: twolink + nn, reference lewis, T = 10 s, RK4 dt = 1 ms")
-    line("compile (persistent cache off)", w1["compile"])
+    line("compile (empty persistent cache)", w1["compile"])
     line("warm simulate (median)", w1["warm"], target=TARGET_WARM,
          note=f"(best {w1['warm_min']:.4f} s)")
     line("scipy solve_ivp RK45 rtol 1e-8, same loop", w1["solve_ivp"],
@@ -146,5 +146,6 @@ def main(argv=None):
 if __name__ == "__main__":
     import jax
 
-    jax.config.update("jax_enable_compilation_cache", False)  # this process measures compiling
-    sys.exit(main())
+    with tempfile.TemporaryDirectory() as empty_cache:  # this process measures compiling
+        jax.config.update("jax_compilation_cache_dir", empty_cache)
+        sys.exit(main())
