@@ -37,7 +37,7 @@ def gain_matrix(key, value, n):
     elif arr.shape == (n,):
         arr = np.diag(arr)
     elif arr.shape != (n, n):
-        raise ConfigError(key, f"must be a scalar, a list of {n} or an {n}x{n} matrix, got {value}")
+        raise ConfigError(key, f"must be a scalar, a list of {n} or a {n}x{n} matrix, got {value}")
     if not np.allclose(arr, arr.T) or np.linalg.eigvalsh(arr).min() <= 0:
         raise ConfigError(key, f"must be symmetric positive definite, got {_show(value)}")
     return arr

@@ -4,7 +4,8 @@ import os
 import re
 import sys
 
-from hydra.errors import MissingConfigException
+from hydra.errors import HydraException, MissingConfigException
+from omegaconf.errors import OmegaConfBaseException
 
 from nnfbctl.errors import ConfigError
 
@@ -42,9 +43,10 @@ def one_line(ex):
         for line in str(piece).splitlines():
             if line.strip() and not NOISE.match(line) and line.strip() not in parts:
                 parts.append(line.strip())
-        if parts and isinstance(ex, ConfigError):
-            break
-    return "; ".join(parts) or type(ex).__name__
+    message = "; ".join(parts) or type(ex).__name__
+    if not isinstance(ex, HydraException | OmegaConfBaseException | ValueError):
+        return f"internal error {type(ex).__name__}: {message} (HYDRA_FULL_ERROR=1 shows where)"
+    return message
 
 
 def full_error_wanted():

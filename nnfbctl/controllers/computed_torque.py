@@ -11,6 +11,7 @@ stays bounded but does not vanish.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.errors import ConfigError
 from nnfbctl.linalg import mv
 from nnfbctl.plants.twolink import MASSES
 from nnfbctl.pytree import component, static
@@ -32,6 +33,10 @@ class ComputedTorque:
     @classmethod
     def approximate(cls, plant, Kp, Kv, Lam, m1_hat=0.85, m2_hat=2.2):
         """``ct_approx``: the plant's structure with estimated masses."""
+        if set(MASSES) - set(plant.model.parameter_names()):
+            raise ConfigError("m1_hat", "ct_approx estimates the masses m1, m2 of the two-link "
+                              f"arm; this plant's parameters are {plant.model.parameter_names()}"
+                              " (use controller=robust with nominal: {...} for another plant)")
         model = plant.model.with_masses(jnp.asarray(m1_hat, float), jnp.asarray(m2_hat, float))
         return cls(model, Kp, Kv, Lam, log_masses=True)
 
