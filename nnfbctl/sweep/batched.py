@@ -112,8 +112,14 @@ def structure_key(setup):
             setup.record["every"])
 
 
+# XLA's YNNPACK offload of small fused loops is slower for the batched closed loop (measured:
+# 7.1-8.4 s against 9.4-9.7 s for 256 two-link NN members); workers run without it.
+WORKER_XLA_FLAGS = "--xla_cpu_experimental_ynn_fusion_type="
+
+
 def _start_worker(core):
     os.environ["NNFB_XLA_CORE"] = str(core)
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {WORKER_XLA_FLAGS}".strip()
     import nnfbctl  # noqa: F401  (starts the backend on that core)
 
 
@@ -123,18 +129,22 @@ def _simulate_part(plants, controllers, references, options):
     return simulate_batch(plants, controllers, references, **options)
 
 
-def simulate_in_workers(group, workers, options, progress=None):
-    """Split a group into contiguous parts simulated by ``workers`` fresh processes."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+class Workers:
+    """One single-process pool per core."""
 
-    bounds = [round(i * len(group) / workers) for i in range(workers + 1)]
-    context = multiprocessing.get_context("spawn")
-    pools = [ProcessPoolExecutor(1, mp_context=context, initializer=_start_worker,
-                                 initargs=(core,)) for core in range(workers)]
-    try:
+    def __init__(self, count):
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        context = multiprocessing.get_context("spawn")
+        self.pools = [ProcessPoolExecutor(1, mp_context=context, initializer=_start_worker,
+                                          initargs=(core,)) for core in range(count)]
+
+    def simulate(self, group, options, progress=None):
+        """Split a group into contiguous parts, one per worker."""
+        bounds = [round(i * len(group) / len(self.pools)) for i in range(len(self.pools) + 1)]
         futures = []
-        for pool, lo, hi in zip(pools, bounds, bounds[1:]):
+        for pool, lo, hi in zip(self.pools, bounds, bounds[1:]):
             part = group[lo:hi]
             futures.append(pool.submit(
                 _simulate_part, [m.setup.plant for m in part],
@@ -145,8 +155,9 @@ def simulate_in_workers(group, workers, options, progress=None):
             if progress is not None:
                 progress(hi, len(group))
         return out
-    finally:
-        for pool in pools:
+
+    def close(self):
+        for pool in self.pools:
             pool.shutdown()
 
 
@@ -254,7 +265,11 @@ class BatchedSweep(Launcher):
         workers = min(self.workers, len(group) // self.chunk_size)
         if workers > 1:
             log.info("simulating %d members in %d worker processes", len(group), workers)
-            trajectories = simulate_in_workers(group, workers, options, progress)
+            pool = Workers(workers)
+            try:
+                trajectories = pool.simulate(group, options, progress)
+            finally:
+                pool.close()
         else:
             trajectories = simulate_batch(
                 [m.setup.plant for m in group], [m.setup.controller for m in group],
