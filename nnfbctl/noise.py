@@ -2,10 +2,13 @@
 function of time: every integrator stage at the same time sees the same value, and a run is
 reproducible from its seed."""
 
+import functools
+
 import jax
 import jax.numpy as jnp
 
 
+@functools.lru_cache(maxsize=1024)
 def key_from_seed(seed: int) -> jax.Array:
     return jax.random.key_data(jax.random.key(int(seed)))
 

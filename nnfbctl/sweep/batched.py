@@ -225,6 +225,9 @@ class BatchedSweep(Launcher):
             m.out_dir = self._out_dir(self.config, m.index)
 
     def _out_dir(self, cfg, index):
+        sweep = cfg.hydra.sweep
+        if sweep._get_node("subdir")._value() == "${hydra.job.num}":  # Hydra's default
+            return Path(str(sweep.dir)) / str(index)
         with open_dict(cfg):
             cfg.hydra.job.num = index
             cfg.hydra.job.id = index
