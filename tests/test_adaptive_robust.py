@@ -175,6 +175,10 @@ def test_gain_condition_against_hand_computation():
      "controller.theta0: the box [lower, upper]"),
     (["controller=modeling_error", "controller.gamma=0"], "controller.gamma: must be > 0"),
     (["controller=robust", "+controller.nominal.m3=1"], "controller.nominal.m3: not a parameter"),
+    (["controller=nn", "controller.F=0"], "controller.F: must be > 0"),
+    (["controller=nn", "controller.hidden=0"], "controller.hidden: must be an integer >= 1"),
+    (["controller=pd", "controller.Ki=-2"], "controller.Ki: must be symmetric positive definite"),
+    (["controller=ct_approx", "plant=linear2"], "controller.m1_hat: ct_approx estimates"),
 ])
 def test_bad_parameters_are_refused(overrides, message):
     with pytest.raises(ConfigError) as info:

@@ -71,6 +71,6 @@ def test_pd_integral_term_removes_steady_gravity_error():
 
     plant, ref = TwoLinkArm.create(), SetPoint.create((0.5, -0.3))
     pd = simulate(plant, PD.create(20 * I2, 5 * I2), ref, t_final=20.0)
-    pid = simulate(plant, PD.create(20 * I2, 5 * I2, Ki=50 * I2), ref, t_final=20.0)
+    pid = simulate(plant, PD.create(20 * I2, 5 * I2, Ki=50.0), ref, t_final=20.0)
     assert np.max(np.abs(pd["e"][-1])) > 0.05
     assert np.max(np.abs(pid["e"][-1])) < 1e-3

@@ -19,6 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import tracking_errors
+from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.pytree import component
@@ -42,10 +43,16 @@ class LewisNN:
     @classmethod
     def create(cls, Kv, Lam, hidden=10, F=50.0, G=10.0, kappa=0.1, Kz=0.1, Zm=20.0,
                V_init_scale=1.0, seed=0):
+        for key, value in (("F", F), ("G", G), ("kappa", kappa)):
+            require_positive(key, value)
+        for key, value in (("Kz", Kz), ("Zm", Zm), ("V_init_scale", V_init_scale)):
+            require_nonnegative(key, value)
+        if int(hidden) != hidden or hidden < 1:
+            raise ConfigError("hidden", f"must be an integer >= 1, got {hidden}")
         n = Kv.shape[0]
         n_inputs = 5 * n + 1
         rng = np.random.default_rng(seed)
-        V0 = rng.uniform(-V_init_scale, V_init_scale, size=(n_inputs, hidden))
+        V0 = rng.uniform(-V_init_scale, V_init_scale, size=(n_inputs, int(hidden)))
         scalars = (jnp.asarray(v, float) for v in (F, G, kappa, Kz, Zm))
         return cls(Kv, Lam, *scalars, jnp.asarray(V0))
 

@@ -8,6 +8,7 @@ adaptive controllers are compared against. The integral of ``e`` is the controll
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.errors import gain_matrix
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
 
@@ -21,9 +22,11 @@ class PD:
 
     @classmethod
     def create(cls, Kv, Lam, Ki=None):
+        """``Ki``: none (PD), or a scalar, per-joint list or matrix, positive definite."""
         n = Kv.shape[0]
-        has_integral = Ki is not None
-        return cls(Kv, Lam, Ki if has_integral else jnp.zeros((n, n)), has_integral)
+        if Ki is None:
+            return cls(Kv, Lam, jnp.zeros((n, n)), False)
+        return cls(Kv, Lam, jnp.asarray(gain_matrix("Ki", Ki, n)), True)
 
     def initial_state(self):
         return jnp.zeros(self.Kv.shape[0]) if self.has_integral else NO_STATE
