@@ -30,7 +30,7 @@ import jax
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.utils import JobReturn, JobStatus, configure_log, filter_overrides, setup_globals
 from hydra.plugins.launcher import Launcher
-from omegaconf import OmegaConf, open_dict
+from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
 
 from nnfbctl.config.build import build, config_text
 from nnfbctl.errors_cli import one_line
@@ -101,6 +101,16 @@ def validate_representatives(validate):
         return validate(self, list(representatives.values()))
 
     return validate_batch_is_legal
+
+
+def raw_value(cfg, key):
+    """The value at ``key`` as written (an interpolation stays one), or ``MISSING``."""
+    parent_key, _, name = key.rpartition(".")
+    parent = OmegaConf.select(cfg, parent_key) if parent_key else cfg
+    if not isinstance(parent, DictConfig) or name not in parent:
+        return MISSING
+    node = parent._get_node(name)
+    return node if isinstance(node, DictConfig | ListConfig) else node._value()
 
 
 def structure_key(setup):
@@ -240,7 +250,7 @@ class BatchedSweep(Launcher):
                      if not k.startswith("hydra")}
         if metrics_only:
             values = {**values, "record.sinks": ["metrics"]}
-        saved = {key: OmegaConf.select(cfg, key, default=MISSING) for key in values}
+        saved = {key: raw_value(cfg, key) for key in values}
         try:
             for key, value in values.items():
                 if saved[key] is MISSING:
