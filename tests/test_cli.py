@@ -208,3 +208,18 @@ def test_plot_writes_a_figure(single_run, tmp_path):
     result = nnfb("plot", "outputs/one", "-o", str(tmp_path / "f.png"), cwd=cwd)
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_adaptive_integrator_from_the_command_line_agrees_with_rk4(single_run, tmp_path):
+    """``sim=adaptive`` (scipy DOP853 on the same right-hand side) for an accuracy check of the
+    default RK4 run: the same samples, metrics equal to 1e-6 (relative or absolute)."""
+    _, run, _ = single_run
+    result = nnfb("run", "sim=adaptive", "sim.t_final=2", "hydra.run.dir=outputs/adaptive",
+                  "record.sinks=[parquet,metrics]", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    fixed = json.loads((run / "metrics.json").read_text())
+    adaptive = json.loads((tmp_path / "outputs/adaptive/metrics.json").read_text())
+    for key in ("rms_e_1", "rms_e_2", "rms_tau_1", "final_W_norm"):
+        assert adaptive[key] == pytest.approx(fixed[key], rel=1e-6, abs=1e-6), key
+    rows = pq.read_table(tmp_path / "outputs/adaptive/timeseries.parquet").num_rows
+    assert rows == 201
