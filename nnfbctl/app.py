@@ -2,6 +2,7 @@
 
 import logging
 import shutil
+import sys
 from pathlib import Path
 
 import hydra
@@ -55,8 +56,15 @@ def task(cfg):
         except ConfigError:
             discard_if_empty(out_dir)
             raise
+        except KeyboardInterrupt:  # before the simulation started: nothing to keep
+            discard_if_empty(out_dir)
+            print("nnfb: interrupted before the simulation started; nothing written",
+                  file=sys.stderr)
+            sys.exit(130)
 
     metrics = run_and_report(run_single) if hc.mode == RunMode.RUN else run_member(run, out_dir)
+    if hc.mode == RunMode.RUN and metrics.get("status") == "interrupted":
+        sys.exit(130)  # the outputs are written; the shell still learns of the Ctrl-C
     objective = cfg.get("objective")
     return metrics.get(objective) if objective else metrics
 

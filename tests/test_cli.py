@@ -223,3 +223,28 @@ def test_adaptive_integrator_from_the_command_line_agrees_with_rk4(single_run, t
         assert adaptive[key] == pytest.approx(fixed[key], rel=1e-6, abs=1e-6), key
     rows = pq.read_table(tmp_path / "outputs/adaptive/timeseries.parquet").num_rows
     assert rows == 201
+
+
+def test_ctrl_c_keeps_what_was_computed(tmp_path):
+    """SIGINT during a long run: the finished segments are written, marked interrupted, and the
+    command exits with 130."""
+    import json
+    import signal
+    import time
+
+    exe = Path(os.sys.executable).with_name("nnfb")
+    proc = subprocess.Popen([str(exe), "run", "sim.t_final=3000", "record.sinks=[parquet,metrics]",
+                             "hydra.run.dir=outputs/int"], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 120
+    while not list(tmp_path.glob("outputs/int/app.log")) and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(4)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, out
+    metrics = json.loads((tmp_path / "outputs/int/metrics.json").read_text())
+    assert metrics["status"] == "interrupted" and 0 < metrics["t_end"] < 3000
+    table = pq.read_table(tmp_path / "outputs/int/timeseries.parquet")
+    assert table.num_rows == round(metrics["t_end"] / 0.01) + 1
+    assert "interrupted" in out
