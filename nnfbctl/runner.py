@@ -1,6 +1,8 @@
 """One experiment from a composed config to its run folder."""
 
+import importlib
 import logging
+import threading
 from pathlib import Path
 
 from nnfbctl.config.build import build, config_text
@@ -76,8 +78,17 @@ def report(out_dir, metrics):
                     metrics["t_end"])
 
 
+def preload(module):
+    """Import ``module`` in the background (the GIL is free while XLA compiles and runs)."""
+    thread = threading.Thread(target=importlib.import_module, args=(module,), daemon=True)
+    thread.start()
+    return thread
+
+
 def run_experiment(cfg, out_dir, choices=None):
     setup = build(cfg)
+    if "rerun" in setup.record["sinks"]:
+        preload("rerun")
     traj = run_simulation(setup)
     metrics = write_outputs(out_dir, traj, setup, config_text(cfg), choices or {})
     report(out_dir, metrics)
