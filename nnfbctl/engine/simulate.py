@@ -134,8 +134,9 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress):
         segment = jax.vmap(segment, in_axes=(axes, 0, None, None), axis_size=members)
         init = jax.vmap(_initial_carry, in_axes=(axes,), axis_size=members)
     dt_arr, bound_arr = jnp.asarray(dt, float), jnp.asarray(bound, float)
-    carry = jax.jit(init)(components)
     axes_key = str(batched) if batched is not False else False
+    initial, _ = _compile(("init", axes_key), init, components)
+    carry = initial(components)
     compiled, compile_seconds = _compile(
         ("segment", axes_key, blocks, every, method), segment, components, carry, dt_arr,
         bound_arr)
@@ -211,16 +212,15 @@ def stack_components(items):
     if len(structures) != 1:
         raise ValueError("members differ in structure and cannot be batched together")
 
-    def stack(*xs):
+    def axis(*xs):
         first = np.asarray(xs[0])
-        if all(np.array_equal(first, np.asarray(x)) for x in xs[1:]):
-            return jnp.asarray(xs[0]), None
-        return jnp.stack([jnp.asarray(x) for x in xs]), 0
+        return None if all(np.array_equal(first, np.asarray(x)) for x in xs[1:]) else 0
 
-    pairs = jax.tree_util.tree_map(stack, *items)
-    is_pair = lambda x: isinstance(x, tuple) and len(x) == 2 and (x[1] is None or x[1] == 0)
-    stacked = jax.tree_util.tree_map(lambda p: p[0], pairs, is_leaf=is_pair)
-    axes = jax.tree_util.tree_map(lambda p: p[1], pairs, is_leaf=is_pair)
+    def stack(ax, *xs):
+        return jnp.asarray(xs[0]) if ax is None else jnp.stack([jnp.asarray(x) for x in xs])
+
+    axes = jax.tree_util.tree_map(axis, *items)
+    stacked = jax.tree_util.tree_map(stack, axes, *items, is_leaf=lambda x: x is None)
     return stacked, axes
 
 

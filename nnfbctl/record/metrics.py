@@ -37,7 +37,7 @@ def compute_metrics(traj, final_window):
             if name.endswith("_norm"):
                 m[f"final_{name}"] = float(values[-1])
                 m[f"max_{name}"] = float(np.max(values))
-            elif name in ("lyapunov", "param_error_norm"):
+            elif name == "lyapunov":
                 m[f"initial_{name}"] = float(values[0])
                 m[f"final_{name}"] = float(values[-1])
             elif name.endswith("_hat"):
