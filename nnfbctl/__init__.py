@@ -2,12 +2,17 @@
 
 The library is usable without Hydra::
 
+    import jax.numpy as jnp
+
     from nnfbctl import simulate
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.controllers.lewis_nn import LewisNN
     from nnfbctl.references.sinusoid import Sinusoid
 
-    traj = simulate(TwoLinkArm(), LewisNN.default(n_joints=2), Sinusoid.lewis(), t_final=10.0)
+    eye = jnp.eye(2)
+    nn = LewisNN.create(Kv=20 * eye, Lam=5 * eye)
+    traj = simulate(TwoLinkArm.create(), nn, Sinusoid.lewis(), t_final=10.0)
+    traj["e"]  # (samples, 2) tracking error
 """
 
 from nnfbctl.engine.threads import start_cpu_backend

@@ -122,14 +122,8 @@ def structure_key(setup):
             setup.record["every"])
 
 
-# XLA's YNNPACK offload of small fused loops is slower for the batched closed loop (measured:
-# 7.1-8.4 s against 9.4-9.7 s for 256 two-link NN members); workers run without it.
-WORKER_XLA_FLAGS = "--xla_cpu_experimental_ynn_fusion_type="
-
-
 def _start_worker(core):
     os.environ["NNFB_XLA_CORE"] = str(core)
-    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {WORKER_XLA_FLAGS}".strip()
     import nnfbctl  # noqa: F401  (starts the backend on that core)
 
 
