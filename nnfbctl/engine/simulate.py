@@ -6,8 +6,9 @@ segment is one call of the compiled scan, so a long run reports progress and an 
 keeps the segments it finished. After every block the state is checked; the first non-finite
 value, or one beyond ``bound``, freezes the trajectory there and marks the run ``diverged``.
 
-``simulate_batch`` runs the same function under ``vmap`` over components whose leaves carry a
-leading batch axis: a sweep whose members differ only in numbers is one compiled call.
+``simulate_batch`` runs the same per-trajectory functions mapped over components whose leaves
+carry a trailing batch axis (:mod:`nnfbctl.engine.batch_last`): a sweep whose members differ
+only in numbers is one compiled call.
 """
 
 import math
@@ -20,6 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.engine import closed_loop
+from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.engine.integrators import STEPPERS
 
 MAX_SEGMENT_BLOCKS = 256
@@ -68,33 +70,57 @@ def step_count(t_final, dt, every):
     return n_steps
 
 
-def _segment(components, carry, dt, bound, *, blocks, every, method):
-    plant, controller, reference = components
-    rhs = closed_loop.right_hand_side(plant, controller, reference)
+def _segment(components, carry, dt, bound, *, blocks, every, method, batch=None):
+    """``blocks`` logging blocks of ``every`` steps from ``carry``. ``batch`` is ``None`` for
+    one run, else ``(axes, members)``: the batch axes of ``components`` (``None`` or ``-1``)
+    and their count; the per-trajectory pieces are then mapped with the members last, and the
+    step counter ``k`` stays one scalar shared by all."""
     step = STEPPERS[method]
-    after_step = getattr(controller, "after_step", None)
+
+    def advance(components, t, y, dt):
+        plant, controller, reference = components
+        rhs = closed_loop.right_hand_side(plant, controller, reference)
+        x, z = step(rhs, t, y, dt)
+        after_step = getattr(controller, "after_step", None)
+        return x, z if after_step is None else after_step(z)
+
+    def signals(components, t, y):
+        return closed_loop.sample_signals(*components, t, y)
+
+    healthy = closed_loop.is_healthy
+    if batch is not None:
+        axes, members = batch
+        advance = vmap_last(advance, (axes, None, -1, None), members)
+        signals = vmap_last(signals, (axes, None, -1), members)
+        healthy = vmap_last(healthy, (-1, None), members)
 
     def inner(c, _):
         k, y = c
-        x, z = step(rhs, k * dt, y, dt)
-        return (k + 1, (x, z if after_step is None else after_step(z))), None
+        return (k + 1, advance(components, k * dt, y, dt)), None
 
     def block(c, _):
         k, y, alive, k_dead = c
-        signals = closed_loop.sample_signals(plant, controller, reference, k * dt, y)
+        logged = signals(components, k * dt, y)
         (k_next, y_next), _ = jax.lax.scan(inner, (k, y), None, length=every)
-        still_alive = alive & closed_loop.is_healthy(y_next, bound)
+        still_alive = alive & healthy(y_next, bound)
         y_kept = jax.tree_util.tree_map(lambda a, b: jnp.where(still_alive, a, b), y_next, y)
         k_dead = jnp.where(alive & ~still_alive, k_next, k_dead)
-        return (k_next, y_kept, still_alive, k_dead), (signals, alive)
+        return (k_next, y_kept, still_alive, k_dead), (logged, alive)
 
     return jax.lax.scan(block, carry, None, length=blocks)
 
 
-def _initial_carry(components):
-    plant, controller, _ = components
-    y0 = closed_loop.initial_state(plant, controller)
-    return (jnp.asarray(0, jnp.int64), y0, jnp.asarray(True), jnp.asarray(-1, jnp.int64))
+def _initial_carry(components, batch=None):
+    def initial(components):
+        plant, controller, _ = components
+        return closed_loop.initial_state(plant, controller)
+
+    if batch is None:
+        y0, flags = initial(components), ()
+    else:
+        axes, members = batch
+        y0, flags = vmap_last(initial, (axes,), members)(components), (members,)
+    return (jnp.asarray(0, jnp.int64), y0, jnp.ones(flags, bool), jnp.full(flags, -1, jnp.int64))
 
 
 _compiled = {}
@@ -127,12 +153,9 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress):
     if method not in STEPPERS:
         raise ValueError(f"sim.integrator={method!r}: allowed {sorted(STEPPERS)}")
     n_steps, n_samples, n_segments, blocks = _plan(t_final, dt, every)
-    segment = partial(_segment, blocks=blocks, every=every, method=method)
-    init = _initial_carry
-    if batched is not False:
-        axes, members = batched
-        segment = jax.vmap(segment, in_axes=(axes, 0, None, None), axis_size=members)
-        init = jax.vmap(_initial_carry, in_axes=(axes,), axis_size=members)
+    batch = None if batched is False else batched
+    segment = partial(_segment, blocks=blocks, every=every, method=method, batch=batch)
+    init = partial(_initial_carry, batch=batch)
     dt_arr, bound_arr = jnp.asarray(dt, float), jnp.asarray(bound, float)
     axes_key = str(batched) if batched is not False else False
     initial, _ = _compile(("init", axes_key), init, components)
@@ -152,14 +175,14 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress):
         status = "interrupted"
     jax.block_until_ready(carry)
     simulate_seconds = time.perf_counter() - start
-    axis = 0 if batched is False else 1
+    members_first = (lambda a: a) if batched is False else (lambda a: np.moveaxis(a, -1, 0))
     if pieces:
-        signals = {
-            name: np.concatenate([p[0][name] for p in pieces], axis=axis) for name in pieces[0][0]
-        }
-        alive = np.concatenate([p[1] for p in pieces], axis=axis)
+        signals = {name: members_first(np.concatenate([p[0][name] for p in pieces]))
+                   for name in pieces[0][0]}
+        alive = members_first(np.concatenate([p[1] for p in pieces]))
     else:
-        signals, alive = {}, np.zeros((0,), bool)
+        signals = {}
+        alive = np.zeros((0,) if batched is False else (batched[1], 0), bool)
     k_dead = np.asarray(carry[3])
     k_dead = np.where((k_dead >= 0) & (k_dead <= n_steps), k_dead, -1)
     return dict(
@@ -204,20 +227,21 @@ def simulate(plant, controller, reference, *, t_final=10.0, dt=1e-3, method="rk4
 
 
 def stack_components(items):
-    """Stack equal-structure pytrees into one with a leading batch axis, except leaves equal in
+    """Stack equal-structure pytrees into one with a trailing batch axis, except leaves equal in
     every member, which stay single (batch axis ``None``): the shared reference or plant of a
     gain sweep is then computed once per step, not once per member. Returns
-    ``(stacked, axes)``, ``axes`` the pytree of batch axes for ``vmap``."""
+    ``(stacked, axes)``, ``axes`` the pytree of batch axes (``-1`` or ``None``) for
+    :func:`~nnfbctl.engine.batch_last.vmap_last`."""
     structures = {jax.tree_util.tree_structure(item) for item in items}
     if len(structures) != 1:
         raise ValueError("members differ in structure and cannot be batched together")
 
     def axis(*xs):
         first = np.asarray(xs[0])
-        return None if all(np.array_equal(first, np.asarray(x)) for x in xs[1:]) else 0
+        return None if all(np.array_equal(first, np.asarray(x)) for x in xs[1:]) else -1
 
     def stack(ax, *xs):
-        return jnp.asarray(xs[0]) if ax is None else jnp.stack([jnp.asarray(x) for x in xs])
+        return jnp.asarray(xs[0]) if ax is None else jnp.stack([jnp.asarray(x) for x in xs], -1)
 
     axes = jax.tree_util.tree_map(axis, *items)
     stacked = jax.tree_util.tree_map(stack, axes, *items, is_leaf=lambda x: x is None)

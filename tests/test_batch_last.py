@@ -1,0 +1,76 @@
+"""``vmap_last`` (members on the last axis) agrees with ``jax.vmap`` on every kind of operation
+it rewrites and on those it hands to ``jax.vmap``, and batched noisy runs equal single runs."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl import simulate, simulate_batch
+from nnfbctl.controllers.lewis_nn import LewisNN
+from nnfbctl.engine.batch_last import vmap_last
+from nnfbctl.noise import held_normal, key_from_seed
+from nnfbctl.plants.twolink import TwoLinkArm
+from nnfbctl.references.sinusoid import Sinusoid
+
+MEMBERS = 5
+
+
+def per_member(A, x, shared, key_data):
+    """One member's computation, touching the rewritten operations (size-1 broadcasting,
+    reductions, a nested jit, pad, concatenate, stack, slices, transpose, reshape, select with
+    a scalar predicate, integer powers, the logistic) and some that go through jax.vmap (a dot,
+    a cumulative sum, random bits)."""
+    Ax = jnp.sum(A * x[None, :], axis=1)
+    norm = jnp.linalg.norm(A)
+    padded = jnp.pad(jax.nn.sigmoid(Ax), (1, 0), constant_values=1.0)
+    joined = jnp.concatenate([padded, x[::-1], jnp.stack([norm, shared[0]])])
+    square = (A.T @ A).reshape(-1)[1:3] ** 2
+    chosen = jnp.where(norm > 2.0, joined[:3], -joined[:3])
+    noise = held_normal(key_data, 0.37, 0.1, (2,))
+    return {"joined": joined * shared[1], "square": square, "chosen": chosen,
+            "cumulative": jnp.cumsum(x) + noise, "constant": shared}
+
+
+def members_data():
+    rng = np.random.default_rng(3)
+    A = jnp.asarray(rng.normal(size=(MEMBERS, 3, 2)))
+    x = jnp.asarray(rng.normal(size=(MEMBERS, 2)))
+    keys = jnp.stack([key_from_seed(s) for s in range(MEMBERS)])
+    return A, x, jnp.asarray([0.5, -2.0]), keys
+
+
+def test_vmap_last_equals_vmap():
+    A, x, shared, keys = members_data()
+    expected = jax.vmap(per_member, in_axes=(0, 0, None, 0))(A, x, shared, keys)
+    last = lambda a: jnp.moveaxis(a, 0, -1)
+    mapped = jax.jit(vmap_last(per_member, (-1, -1, None, -1), MEMBERS))
+    got = mapped(last(A), last(x), shared, last(keys))
+    for name, value in expected.items():
+        if name == "constant":
+            value = jnp.broadcast_to(value, (MEMBERS, 2))
+        np.testing.assert_allclose(np.moveaxis(np.asarray(got[name]), -1, 0), value,
+                                   rtol=1e-13, atol=1e-14, err_msg=name)
+
+
+def test_vmap_last_checks_axes_against_arguments():
+    A, x, shared, keys = members_data()
+    try:
+        vmap_last(per_member, ((-1, -1), -1, None, -1), MEMBERS)(A, x, shared, keys)
+    except ValueError as err:
+        assert "in_axes" in str(err)
+    else:
+        raise AssertionError("mismatched in_axes were accepted")
+
+
+def test_batched_noisy_members_equal_single_runs():
+    plants = [TwoLinkArm.create(noise_q=1e-3, disturbance="noise",
+                                disturbance_amplitude=(0.5, 0.5), seed=seed)
+              for seed in (1, 2, 3)]
+    controllers = [LewisNN.create(kv * jnp.eye(2), 5 * jnp.eye(2)) for kv in (10., 20., 30.)]
+    reference = Sinusoid.lewis()
+    batch = simulate_batch(plants, controllers, [reference] * 3, t_final=1.0)
+    for plant, controller, traj in zip(plants, controllers, batch):
+        alone = simulate(plant, controller, reference, t_final=1.0)
+        for name in ("q", "tau", "W_norm"):
+            np.testing.assert_allclose(traj[name], alone[name], rtol=1e-10, atol=1e-12)
+    assert not np.allclose(batch[0]["tau"], batch[1]["tau"])
