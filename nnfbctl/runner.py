@@ -5,7 +5,7 @@ import logging
 import threading
 from pathlib import Path
 
-from nnfbctl.config.build import build, config_text
+from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.progress import progress_bar
 from nnfbctl.record.diagnostics import add_pe_level
@@ -86,10 +86,11 @@ def preload(module):
 
 
 def run_experiment(cfg, out_dir, choices=None):
-    setup = build(cfg)
+    job = job_config(cfg)
+    setup = build(job)
     if "rerun" in setup.record["sinks"]:
         preload("rerun")
     traj = run_simulation(setup)
-    metrics = write_outputs(out_dir, traj, setup, config_text(cfg), choices or {})
+    metrics = write_outputs(out_dir, traj, setup, config_text(job), choices or {})
     report(out_dir, metrics)
     return metrics

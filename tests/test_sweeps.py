@@ -201,15 +201,23 @@ def test_modeling_error_experiment_sweep_and_its_summary(tmp_path):
 
 
 def test_worker_processes_give_the_same_members(tmp_path):
-    """A group of at least two chunks is split over worker processes; the members equal the
-    in-process batched run."""
-    args = ["controller=nn", "gains.Kv=10,15,20,25", "sim.t_final=1", "record.sinks=[metrics]"]
-    workers, root_w = sweep(tmp_path, "workers", "hydra.launcher.chunk_size=2",
-                            "hydra.launcher.workers=2", *args)
-    single, root_s = sweep(tmp_path, "single", *args)
-    assert workers.returncode == 0 and single.returncode == 0, workers.stderr + single.stderr
-    assert "4 members in 2 worker processes" in workers.stdout + workers.stderr
-    for a, b in zip(member_dirs(root_w), member_dirs(root_s)):
+    """A sweep of at least four chunks per process is shared between the main process and a
+    worker process; the members equal the in-process batched run, each in its own folder, and
+    a member refused in the worker's share is recorded as failed."""
+    args = ["controller=nn", "sim.t_final=1", "record.sinks=[metrics]"]
+    gains = "gains.Kv=10,15,20,25,30,35,40,45"
+    workers, root_w = sweep(tmp_path, "workers", "hydra.launcher.chunk_size=1",
+                            "hydra.launcher.workers=2", gains + ",-5", *args)
+    single, root_s = sweep(tmp_path, "single", gains, *args)
+    assert single.returncode == 0, single.stderr
+    assert workers.returncode == 1, workers.stderr
+    assert "Launching 9 jobs in 2 processes" in workers.stdout + workers.stderr
+    assert "Launching 8 jobs\n" in single.stdout + single.stderr
+    *good, bad = member_dirs(root_w)
+    failed = json.loads((bad / "metrics.json").read_text())
+    assert failed["status"] == "failed" and "gains.Kv" in failed["error"]
+    assert len(good) == 8
+    for a, b in zip(good, member_dirs(root_s)):
         ma, mb = (json.loads((p / "metrics.json").read_text()) for p in (a, b))
         for key in ("rms_e_1", "rms_e_final_2", "final_W_norm", "max_V_norm"):
             assert ma[key] == pytest.approx(mb[key], rel=1e-10), key

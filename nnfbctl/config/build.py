@@ -22,24 +22,20 @@ COMPONENT_GROUPS = ("plant", "controller", "reference")
 
 
 def check_targets(node, path=""):
-    """Refuse any ``_target_`` outside the package, anywhere in the job's config (Hydra's own
-    ``hydra`` node, with its launcher and sweeper targets, is not the job's)."""
-    if isinstance(node, DictConfig):
-        for key in node.keys():
-            if not path and key == "hydra":
-                continue
+    """Refuse any ``_target_`` outside the package, anywhere in the job's resolved config."""
+    if isinstance(node, dict):
+        for key, value in node.items():
             child_path = f"{path}.{key}" if path else str(key)
             if key == "_target_":
-                target = node[key]
-                if not isinstance(target, str) or not target.startswith(ALLOWED_PREFIX):
+                if not isinstance(value, str) or not value.startswith(ALLOWED_PREFIX):
                     raise ConfigError(
                         child_path,
-                        f"{target!r} is refused: only callables under {ALLOWED_PREFIX} may be "
+                        f"{value!r} is refused: only callables under {ALLOWED_PREFIX} may be "
                         "instantiated from a config",
                     )
             else:
-                check_targets(node._get_node(key), child_path)
-    elif isinstance(node, ListConfig):
+                check_targets(value, child_path)
+    elif isinstance(node, list):
         for i, item in enumerate(node):
             check_targets(item, f"{path}[{i}]")
 
@@ -90,9 +86,9 @@ def _signature(target):
     return inspect.signature(target)
 
 
-def build_component(node, group, **context):
-    """Call the node's ``_target_`` with its keys plus the ``context`` values it accepts."""
-    params = OmegaConf.to_container(node, resolve=True)
+def build_component(params, group, **context):
+    """Call ``params["_target_"]`` with the other keys plus the ``context`` values it accepts."""
+    params = dict(params)
     target = resolve_target(params.pop("_target_"), f"{group}._target_")
     signature = _signature(target)
     accepted = [
@@ -148,30 +144,51 @@ def build_gains(gains, n):
             for name, value in gains.items()}
 
 
-def config_text(cfg):
-    """The job's resolved config as YAML (without Hydra's own node)."""
-    import yaml
-
+def job_config(cfg):
+    """The job's config resolved to plain dicts and lists, without Hydra's own node."""
     job = {}
     for key in cfg:
         if key != "hydra":
             value = cfg[key]
             is_node = isinstance(value, DictConfig | ListConfig)
             job[key] = OmegaConf.to_container(value, resolve=True) if is_node else value
+    return job
+
+
+def config_text(job):
+    """The resolved job config (from :func:`job_config`) as YAML."""
+    import yaml
+
     dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
     return yaml.dump(job, Dumper=dumper, sort_keys=False, default_flow_style=False)
 
 
+_shared_components = {}
+
+
+def shared_component(params, group, **context):
+    """:func:`build_component` for a component that needs nothing but plain values, built once
+    per distinct config: the members of a sweep share their unchanged plant and reference
+    (components are immutable)."""
+    key = (group, repr(params), repr(context))
+    if key not in _shared_components:
+        if len(_shared_components) >= 256:
+            _shared_components.clear()
+        _shared_components[key] = build_component(params, group, **context)
+    return _shared_components[key]
+
+
 def build(cfg):
-    """Check the whole config and build the components of one run."""
-    check_targets(cfg)
-    sim = OmegaConf.to_container(cfg.sim, resolve=True)
-    record = OmegaConf.to_container(cfg.record, resolve=True)
+    """Check the whole config and build the components of one run. ``cfg`` is the composed
+    config or its :func:`job_config`."""
+    job = cfg if isinstance(cfg, dict) else job_config(cfg)
+    check_targets(job)
+    sim, record = job["sim"], job["record"]
     check_sim(sim)
     check_record(record, sim["t_final"])
-    plant = build_component(cfg.plant, "plant")
+    plant = shared_component(job["plant"], "plant")
     n = plant.n_joints
-    gains = build_gains(OmegaConf.to_container(cfg.gains, resolve=True), n)
-    reference = build_component(cfg.reference, "reference", n_joints=n)
-    controller = build_component(cfg.controller, "controller", plant=plant, **gains)
-    return Setup(plant, controller, reference, sim, record)
+    gains = build_gains(job["gains"], n)
+    reference = shared_component(job["reference"], "reference", n_joints=n)
+    controller = build_component(job["controller"], "controller", plant=plant, **gains)
+    return Setup(plant, controller, reference, dict(sim), dict(record))

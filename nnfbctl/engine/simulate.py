@@ -250,12 +250,15 @@ def stack_components(items):
 
 def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, method="rk4",
                    every=10, bound=1e6, progress=None, chunk_size=None):
-    """Simulate several runs of one structure as vmapped calls of ``chunk_size`` members (all
-    at once by default; the last chunk is padded so that one executable serves every chunk);
+    """Simulate several runs of one structure as vmapped calls of at most ``chunk_size``
+    members (all at once by default; the chunks are made equal and the last one padded, so
+    that one executable serves every chunk);
     returns a list of :class:`Trajectory`, one per member, each equal to the run alone to
     round-off. ``progress(members_done, members)`` is called as segments finish."""
     members = list(zip(plants, controllers, references))
-    chunk = len(members) if not chunk_size or chunk_size >= len(members) else int(chunk_size)
+    chunk = len(members)
+    if chunk_size and chunk_size < len(members):  # equal chunks of at most chunk_size
+        chunk = math.ceil(len(members) / math.ceil(len(members) / int(chunk_size)))
     out = []
     for first in range(0, len(members), chunk):
         part = members[first:first + chunk]

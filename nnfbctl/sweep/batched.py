@@ -15,10 +15,11 @@ simulation.
    callbacks are not written or called).
 
 Sweeps of more than ``large_sweep`` members write only ``metrics.json`` per member unless the
-sweep sets ``record.sinks`` itself. A group of at least ``2 * chunk_size`` members is split
+sweep sets ``record.sinks`` itself. A group of at least ``4 * chunk_size`` members is split
 over ``workers`` processes (default: one per CPU core), each with its XLA pool on its own core.
 """
 
+import functools
 import logging
 import os
 import re
@@ -32,7 +33,7 @@ from hydra.core.utils import JobReturn, JobStatus, configure_log, filter_overrid
 from hydra.plugins.launcher import Launcher
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
 
-from nnfbctl.config.build import build, config_text
+from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.errors_cli import one_line
 from nnfbctl.progress import progress_bar
 from nnfbctl.record.metrics import write_metrics
@@ -52,6 +53,8 @@ class Member:
         self.setup = None
         self.trajectory = None
         self.error = None
+        self.base = None  # config-group choices of the base config, for a member of values
+        self.values = {}
 
 
 NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
@@ -60,6 +63,12 @@ SIMPLE_KEY = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)+$")
 
 def _number(text):
     return int(text) if re.fullmatch(r"[+-]?\d+", text) else float(text)
+
+
+@functools.lru_cache(maxsize=1024)
+def _parsed(text):
+    """Hydra's parse of one override (the same text recurs in every member of a sweep)."""
+    return OverridesParser.create().parse_overrides([text])[0]
 
 
 def value_overrides(overrides):
@@ -73,8 +82,8 @@ def value_overrides(overrides):
             values[key] = _number(value)
         else:
             rest.append(text)
-    parsed = OverridesParser.create().parse_overrides(rest) if rest else []
-    for item, text in zip(parsed, rest):
+    for text in rest:
+        item = _parsed(text)
         key = item.key_or_group
         if item.is_add() or item.is_delete() or item.is_force_add() or item.package:
             return None
@@ -122,56 +131,213 @@ def structure_key(setup):
             setup.record["every"])
 
 
+class ResolvedBase:
+    """A base config resolved once. A member that only sets values is that resolution with the
+    values put in and every interpolation of the job re-resolved: what resolving the member's
+    whole config gives, at the cost of a few lookups."""
+
+    def __init__(self, cfg):
+        self.cfg = cfg
+        self.job = job_config(cfg)
+        self.interpolations = [
+            path for path, value in _leaves({
+                key: OmegaConf.to_container(cfg[key], resolve=False)
+                if isinstance(cfg[key], DictConfig | ListConfig) else cfg._get_node(key)._value()
+                for key in self.job})
+            if isinstance(value, str | list) and "${" in str(value)]
+
+    def member_job(self, values):
+        cfg = self.cfg
+        saved = {key: raw_value(cfg, key) for key in values}
+        try:
+            for key, value in values.items():
+                if saved[key] is MISSING:
+                    raise ValueError(f"{key}: no such key")
+                OmegaConf.update(cfg, key, value, merge=False)
+            job = _copy(self.job)
+            for path in [*self.interpolations, *values]:
+                value = OmegaConf.select(cfg, path)
+                if isinstance(value, DictConfig | ListConfig):
+                    value = OmegaConf.to_container(value, resolve=True)
+                _put(job, path, value)
+            return job
+        finally:
+            for key, value in saved.items():
+                if value is not MISSING:
+                    OmegaConf.update(cfg, key, value, merge=False)
+
+
+def _leaves(node, prefix=""):
+    if isinstance(node, dict) and node:
+        for key, value in node.items():
+            yield from _leaves(value, f"{prefix}.{key}" if prefix else str(key))
+    else:
+        yield prefix, node
+
+
+def _copy(node):
+    if isinstance(node, dict):
+        return {k: _copy(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_copy(v) for v in node]
+    return node
+
+
+def _put(job, path, value):
+    *parents, name = path.split(".")
+    for key in parents:
+        job = job[key]
+    job[name] = value
+
+
+def build_member(m, base, values, metrics_only):
+    """Build and render a member from its :class:`ResolvedBase` and values."""
+    if metrics_only:
+        values = {**values, "record.sinks": ["metrics"]}
+    job = base.member_job(values)
+    m.config_yaml = config_text(job)
+    m.objective = job.get("objective")
+    m.setup = build(job)
+
+
+def simulate_group(group, chunk_size, progress=None):
+    """Simulate members of one structure in this process: vmapped in chunks, or one by one
+    with the adaptive integrator."""
+    from nnfbctl.engine.simulate import simulate_batch
+    from nnfbctl.runner import run_simulation
+
+    sim, every = group[0].setup.sim, group[0].setup.record["every"]
+    if sim["integrator"] == "dop853":
+        for i, m in enumerate(group):
+            m.trajectory = run_simulation(m.setup)
+            if progress is not None:
+                progress(i + 1, len(group))
+        return
+    trajectories = simulate_batch(
+        [m.setup.plant for m in group], [m.setup.controller for m in group],
+        [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
+        method=sim["integrator"], every=every, bound=sim["bound"], chunk_size=chunk_size,
+        progress=progress)
+    for m, traj in zip(group, trajectories):
+        m.trajectory = traj
+
+
+def overrides_text(overrides):
+    """``overrides.yaml`` as Hydra writes it: a YAML list of the override strings."""
+    import yaml
+
+    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+    return yaml.dump(list(overrides), Dumper=dumper, default_flow_style=False)
+
+
+def finish_member(m):
+    """Write the member's run folder; return ``(return value, warning or None)``."""
+    from nnfbctl.runner import write_outputs
+
+    hydra_dir = m.out_dir / ".hydra"
+    hydra_dir.mkdir(parents=True, exist_ok=True)
+    (hydra_dir / "config.yaml").write_text(m.config_yaml)
+    (hydra_dir / "overrides.yaml").write_text(overrides_text(m.overrides))
+    if m.error is not None:
+        write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
+        return {"status": "failed"}, (f"member #{m.index} "
+                                      f"({' '.join(filter_overrides(m.overrides))}) failed: "
+                                      f"{m.error}")
+    metrics = write_outputs(m.out_dir, m.trajectory, m.setup, m.config_yaml, m.choices)
+    warning = None
+    if metrics["status"] != "ok":
+        warning = (f"member #{m.index}: {metrics['status']} at t = "
+                   f"{metrics.get('t_diverged', metrics['t_end'])} s")
+    return (metrics.get(m.objective) if m.objective else metrics), warning
+
+
+def run_share(members, bases, metrics_only, chunk_size, progress=None):
+    """Build, simulate and write a share of a sweep in this process. A member is either built
+    already or names its base config (``m.base``) and values (``m.values``). Returns
+    ``(return value, warning)`` per member and the number of structure groups."""
+    resolved = {}
+    for m in members:
+        if m.setup is None and m.error is None:
+            try:
+                if m.base not in resolved:
+                    resolved[m.base] = ResolvedBase(bases[m.base])
+                build_member(m, resolved[m.base], m.values, metrics_only)
+            except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
+                m.error = one_line(ex)
+    groups = defaultdict(list)
+    for m in members:
+        if m.error is None:
+            groups[structure_key(m.setup)].append(m)
+    done = 0
+    for group in groups.values():
+        report = None if progress is None else (lambda d, _n, o=done: progress(o + d))
+        simulate_group(group, chunk_size, report)
+        done += len(group)
+    return [finish_member(m) for m in members], len(groups)
+
+
 def _start_worker(core):
     os.environ["NNFB_XLA_CORE"] = str(core)
     import nnfbctl  # noqa: F401  (starts the backend on that core)
 
 
-def _simulate_part(plants, controllers, references, options):
-    from nnfbctl.engine.simulate import simulate_batch
+def _worker_share(members, bases, metrics_only, chunk_size):
+    from hydra.core.hydra_config import HydraConfig
 
-    return simulate_batch(plants, controllers, references, **options)
+    setup_globals()
+    if bases:
+        HydraConfig.instance().set_config(next(iter(bases.values())))
+    return run_share(members, bases, metrics_only, chunk_size)
 
 
-class Workers:
-    """One single-process pool per core."""
+class Worker:
+    """A process with its XLA pool on its own core, started ahead of the work it will get."""
 
-    def __init__(self, count):
+    def __init__(self, core):
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        context = multiprocessing.get_context("spawn")
-        self.pools = [ProcessPoolExecutor(1, mp_context=context, initializer=_start_worker,
-                                          initargs=(core,)) for core in range(count)]
+        self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                                        initializer=_start_worker, initargs=(core,))
+        self.pool.submit(os.getpid)  # spawn now, while the main process prepares the sweep
 
-    def simulate(self, group, options, progress=None):
-        """Split a group into contiguous parts, one per worker."""
-        bounds = [round(i * len(group) / len(self.pools)) for i in range(len(self.pools) + 1)]
-        futures = []
-        for pool, lo, hi in zip(self.pools, bounds, bounds[1:]):
-            part = group[lo:hi]
-            futures.append(pool.submit(
-                _simulate_part, [m.setup.plant for m in part],
-                [m.setup.controller for m in part], [m.setup.reference for m in part], options))
-        out = []
-        for future, hi in zip(futures, bounds[1:]):
-            out.extend(future.result())
-            if progress is not None:
-                progress(hi, len(group))
-        return out
+    def run(self, members, bases, metrics_only, chunk_size):
+        return self.pool.submit(_worker_share, members, bases, metrics_only, chunk_size)
 
     def close(self):
-        for pool in self.pools:
-            pool.shutdown()
+        self.pool.shutdown(cancel_futures=True)
+
+
+def _other_cores(count):
+    """Cores for ``count`` worker processes, avoiding the one this process computes on."""
+    cores = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [0]
+    own = int(os.environ.get("NNFB_XLA_CORE", os.getpid())) % len(cores)
+    return [(own + 1 + i) % len(cores) for i in range(count)]
+
+
+# The main process starts on its share about a second before a spawned worker (measured on the
+# 1000-member W2 sweep: 1.1 s of ~12 s), so it takes that much more work.
+MAIN_SHARE_WEIGHT = 1.1
+
+
+def share_bounds(count, workers):
+    """Split ``count`` members into the main process's share and ``workers`` equal shares."""
+    weights = [MAIN_SHARE_WEIGHT] + [1.0] * workers
+    edges, total = [0.0], sum(weights)
+    for w in weights:
+        edges.append(edges[-1] + w * count / total)
+    return [round(e) for e in edges]
 
 
 class BatchedSweep(Launcher):
-    def __init__(self, chunk_size=256, large_sweep=50, workers=None):
+    def __init__(self, chunk_size=64, large_sweep=50, workers=None):
         self.chunk_size = int(chunk_size)
         self.large_sweep = int(large_sweep)
         self.workers = int(workers) if workers else len(os.sched_getaffinity(0))
         self.config = self.hydra_context = self.task_function = None
         self._bases = {}
+        self._choices = {}
+        self._sweep_dirs = {}  # id(config) -> (config, its sweep folder when subdir is the default)
 
     def setup(self, *, hydra_context, task_function, config):
         self.config, self.hydra_context, self.task_function = config, hydra_context, task_function
@@ -179,8 +345,8 @@ class BatchedSweep(Launcher):
     def _base(self, groups):
         key = tuple(groups)
         if key not in self._bases:
-            self._bases[key] = self.hydra_context.config_loader.load_sweep_config(
-                self.config, list(groups))
+            cfg = self.hydra_context.config_loader.load_sweep_config(self.config, list(groups))
+            self._bases[key], self._choices[id(cfg)] = cfg, _choices(cfg)
         return self._bases[key]
 
     def launch(self, job_overrides, initial_job_idx):
@@ -192,22 +358,49 @@ class BatchedSweep(Launcher):
         explicit_sinks = any(o.split("=")[0].lstrip("+") == "record.sinks"
                              for o in job_overrides[0]) if job_overrides else False
         metrics_only = len(members) > self.large_sweep and not explicit_sinks
+        n_workers = min(self.workers, len(members) // (4 * self.chunk_size)) - 1
+        workers = [Worker(core) for core in _other_cores(n_workers)]
+        try:
+            for m in members:
+                self._prepare(m, metrics_only)
+            shared = [m for m in members if m.base is not None]
+            log.info("Launching %d jobs%s%s", len(members),
+                     f" in {len(workers) + 1} processes" if workers else "",
+                     " (metrics only: a large sweep)" if metrics_only else "")
+            bounds = share_bounds(len(shared), len(workers))
+            own = [m for m in members if m.base is None] + shared[:bounds[1]]
+            futures = [worker.run(shared[lo:hi], self._bases, metrics_only, self.chunk_size)
+                       for worker, lo, hi in zip(workers, bounds[1:], bounds[2:])]
+            bar = progress_bar("sweep", unit="member")
+            results, simulations = run_share(
+                own, self._bases, metrics_only, self.chunk_size,
+                None if bar is None else (lambda done: bar(done, len(members))))
+            outcomes = dict(zip((m.index for m in own), results))
+            for future, lo, hi in zip(futures, bounds[1:], bounds[2:]):
+                part = shared[lo:hi]
+                try:
+                    results, groups = future.result()
+                    simulations += groups
+                except Exception as ex:  # noqa: BLE001 - the share is recorded as failed
+                    results = [({"status": "failed"}, f"member #{m.index} failed: worker "
+                                f"process: {one_line(ex)}") for m in part]
+                outcomes.update(zip((m.index for m in part), results))
+                if bar is not None:
+                    bar(len(outcomes), len(members))
+        finally:
+            for worker in workers:
+                worker.close()
+        results = []
         for m in members:
-            self._prepare(m, metrics_only)
-        groups = defaultdict(list)
-        for m in members:
-            if m.error is None:
-                groups[structure_key(m.setup)].append(m)
-        log.info("Launching %d jobs as %d batched simulation(s)%s", len(members), len(groups),
-                 " (metrics only: a large sweep)" if metrics_only else "")
-        bar, done = progress_bar("sweep", unit="member"), 0
-        for group in groups.values():
-            offset = done
-            self._simulate(group, None if bar is None else
-                           lambda d, _n, o=offset: bar(o + d, len(members)))
-            done += len(group)
-        results = [self._finish(m) for m in members]
-        log.info("%d members in %.1f s", len(members), time.perf_counter() - start)
+            value, warning = outcomes[m.index]
+            if warning:
+                (log.error if m.error or value == {"status": "failed"} else log.warning)(warning)
+            ret = JobReturn(overrides=m.overrides, working_dir=str(m.out_dir), task_name="nnfb",
+                            status=JobStatus.COMPLETED)
+            ret.return_value = value
+            results.append(ret)
+        log.info("%d jobs as %d batched simulation(s) in %.1f s", len(members), simulations,
+                 time.perf_counter() - start)
         return results
 
     def _fast_path_allowed(self):
@@ -216,92 +409,38 @@ class BatchedSweep(Launcher):
         return "override_dirname" not in str(sweep.get("subdir", ""))
 
     def _prepare(self, m, metrics_only):
+        """Compose a member in full and build it, or (a member that sets only values) name its
+        base config and values, to be built where it is simulated."""
         split = value_overrides(m.overrides) if self._fast_path_allowed() else None
         try:
             if split is None:
                 cfg = self.hydra_context.config_loader.load_sweep_config(self.config, m.overrides)
-                self._build_member(m, cfg, {}, metrics_only)
+                m.out_dir, m.choices = self._out_dir(cfg, m.index), _choices(cfg)
+                self._sweep_dirs.pop(id(cfg), None)
+                build_member(m, ResolvedBase(cfg), {}, metrics_only)
             else:
-                self._build_member(m, self._base(split[0]), split[1], metrics_only)
+                cfg = self._base(split[0])
+                m.out_dir, m.choices = self._out_dir(cfg, m.index), self._choices[id(cfg)]
+                m.base, m.values = tuple(split[0]), split[1]
         except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
-            m.error = one_line(ex)
+            m.error, m.base = one_line(ex), None
         if m.out_dir is None:
             m.out_dir = self._out_dir(self.config, m.index)
 
     def _out_dir(self, cfg, index):
-        sweep = cfg.hydra.sweep
-        if sweep._get_node("subdir")._value() == "${hydra.job.num}":  # Hydra's default
-            return Path(str(sweep.dir)) / str(index)
+        key = id(cfg)
+        if key not in self._sweep_dirs:
+            sweep = cfg.hydra.sweep
+            default = sweep._get_node("subdir")._value() == "${hydra.job.num}"  # Hydra's default
+            self._sweep_dirs[key] = (cfg, Path(str(sweep.dir)) if default else None)
+        sweep_dir = self._sweep_dirs[key][1]
+        if sweep_dir is not None:
+            return sweep_dir / str(index)
         with open_dict(cfg):
             cfg.hydra.job.num = index
             cfg.hydra.job.id = index
         return Path(str(cfg.hydra.sweep.dir)) / str(cfg.hydra.sweep.subdir)
 
-    def _build_member(self, m, cfg, values, metrics_only):
-        """Set ``values`` on ``cfg``, build and render the member, then restore ``cfg``."""
-        m.out_dir = self._out_dir(cfg, m.index)
-        m.choices = {k: v for k, v in cfg.hydra.runtime.choices.items()
-                     if not k.startswith("hydra")}
-        if metrics_only:
-            values = {**values, "record.sinks": ["metrics"]}
-        saved = {key: raw_value(cfg, key) for key in values}
-        try:
-            for key, value in values.items():
-                if saved[key] is MISSING:
-                    raise ValueError(f"{key}: no such key")
-                OmegaConf.update(cfg, key, value, merge=False)
-            m.config_yaml = config_text(cfg)
-            m.objective = cfg.get("objective")
-            m.setup = build(cfg)
-        finally:
-            for key, value in saved.items():
-                if value is not MISSING:
-                    OmegaConf.update(cfg, key, value, merge=False)
 
-    def _simulate(self, group, progress=None):
-        from nnfbctl.engine.simulate import simulate_batch
-        from nnfbctl.runner import run_simulation
-
-        sim, every = group[0].setup.sim, group[0].setup.record["every"]
-        if sim["integrator"] == "dop853":
-            for m in group:
-                m.trajectory = run_simulation(m.setup)
-            return
-        options = dict(t_final=sim["t_final"], dt=sim["dt"], method=sim["integrator"],
-                       every=every, bound=sim["bound"], chunk_size=self.chunk_size)
-        workers = min(self.workers, len(group) // self.chunk_size)
-        if workers > 1:
-            log.info("simulating %d members in %d worker processes", len(group), workers)
-            pool = Workers(workers)
-            try:
-                trajectories = pool.simulate(group, options, progress)
-            finally:
-                pool.close()
-        else:
-            trajectories = simulate_batch(
-                [m.setup.plant for m in group], [m.setup.controller for m in group],
-                [m.setup.reference for m in group], progress=progress, **options)
-        for m, traj in zip(group, trajectories):
-            m.trajectory = traj
-
-    def _finish(self, m):
-        from nnfbctl.runner import write_outputs
-
-        hydra_dir = m.out_dir / ".hydra"
-        hydra_dir.mkdir(parents=True, exist_ok=True)
-        (hydra_dir / "config.yaml").write_text(m.config_yaml)
-        OmegaConf.save(OmegaConf.create(m.overrides), hydra_dir / "overrides.yaml")
-        ret = JobReturn(overrides=m.overrides, working_dir=str(m.out_dir), task_name="nnfb",
-                        status=JobStatus.COMPLETED)
-        if m.error is not None:
-            log.error("member #%d (%s) failed: %s", m.index,
-                      " ".join(filter_overrides(m.overrides)), m.error)
-            write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
-            ret.return_value = {"status": "failed"}
-            return ret
-        metrics = write_outputs(m.out_dir, m.trajectory, m.setup, m.config_yaml, m.choices)
-        if metrics["status"] != "ok":
-            log.warning("member #%d: %s at t = %s s", m.index, metrics["status"],
-                        metrics.get("t_diverged", metrics["t_end"]))
-        ret.return_value = metrics.get(m.objective) if m.objective else metrics
-        return ret
+def _choices(cfg):
+    return {k: v for k, v in cfg.hydra.runtime.choices.items() if not k.startswith("hydra")}
