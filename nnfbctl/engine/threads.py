@@ -18,6 +18,8 @@ that cost; both are applied only if the backend has not started yet:
   ``NNFB_XLA_CORE`` the core (the batched launcher gives each worker process its own).
 
 A user's own ``XLA_FLAGS`` come first and win: an option they set is not added again.
+NumPy's OpenBLAS pool is likewise limited to one thread (``OPENBLAS_NUM_THREADS``) unless set:
+its idle threads spin on the cores the simulation runs on, and nnfb's arrays are small.
 """
 
 import os
@@ -37,6 +39,7 @@ def add_engine_xla_flags(environ=os.environ):
 
 def start_cpu_backend():
     add_engine_xla_flags()
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     threads = os.environ.get("NNFB_XLA_THREADS", "1")
     if threads in ("", "0", "all") or not hasattr(os, "sched_setaffinity"):
         return
