@@ -18,8 +18,6 @@ It is used for forward simulation only: a custom derivative rule inside is evalu
 primal function.
 """
 
-import math
-
 import jax
 from jax import lax
 from jax.extend import core
@@ -115,8 +113,8 @@ def _apply(eqn, ins, size):
         inner = params[INLINE_CALLS[name]]
         jaxpr, consts = (inner.jaxpr, inner.consts) if hasattr(inner, "consts") else (inner, ())
         return _evaluate(jaxpr, consts, ins, size)
-    if (name in WHOLE_REDUCTIONS and ins[0][1] and len(params["axes"]) == ins[0][0].ndim - 1
-            and math.prod(ins[0][0].shape[:-1]) <= MAX_WHOLE_REDUCTION_SIZE):
+    if (name in WHOLE_REDUCTIONS and ins[0][1] and len(params["axes"]) == ins[0][0].ndim - 1 > 0
+            and 0 < ins[0][0].shape[-2] <= MAX_TREE_SIZE):
         return _reduce_whole(eqn, ins)
     rule = RULES.get(name) or (_elementwise if name in ELEMENTWISE else None)
     result = rule(eqn, ins, size, params) if rule is not None else None
@@ -166,25 +164,24 @@ def _unchanged(eqn, ins, size, params):
 
 
 WHOLE_REDUCTIONS = {"reduce_sum": lax.add, "reduce_max": lax.max, "reduce_min": lax.min}
-MAX_WHOLE_REDUCTION_SIZE = 512
+MAX_TREE_SIZE = 64
 
 
 def _reduce_whole(eqn, ins):
-    """A member's whole array reduced to one number (a norm, say), as a tree of elementwise
-    operations on its slices. XLA's CPU reduction loop would run over the members one at a
-    time, each a strided scalar loop over the member's elements; the slices are contiguous
-    vectors over the members (measured: 19 -> 14 ms per W2 member). Reductions over some
-    axes only are faster left to XLA."""
+    """A member's whole array reduced to one number (a norm, say): XLA reduces all but its
+    last axis, then the last axis is reduced as a tree of elementwise operations on its slices,
+    contiguous vectors over the members. XLA's CPU loop reducing to one number per member runs
+    over the members one at a time, each a strided scalar loop (measured: 19 -> 14 ms per W2
+    member). Reductions that keep some axes are faster left to XLA."""
+    value, axes = ins[0][0], sorted(eqn.params["axes"])
+    if len(axes) > 1:
+        value = eqn.primitive.bind(value, **{**eqn.params, "axes": tuple(axes[:-1])})
+    parts = [lax.index_in_dim(value, i, 0, keepdims=False) for i in range(value.shape[0])]
     combine = WHOLE_REDUCTIONS[eqn.primitive.name]
-    value = ins[0][0]
-    for axis in sorted(eqn.params["axes"], reverse=True):
-        parts = [lax.index_in_dim(value, i, axis, keepdims=False)
-                 for i in range(value.shape[axis])]
-        while len(parts) > 1:
-            pairs = [combine(a, b) for a, b in zip(parts[::2], parts[1::2])]
-            parts = pairs + ([parts[-1]] if len(parts) % 2 else [])
-        value = parts[0]
-    return [(value, True)]
+    while len(parts) > 1:
+        pairs = [combine(a, b) for a, b in zip(parts[::2], parts[1::2])]
+        parts = pairs + ([parts[-1]] if len(parts) % 2 else [])
+    return [(parts[0], True)]
 
 
 def _reshape(eqn, ins, size, params):
