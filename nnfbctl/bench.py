@@ -7,9 +7,10 @@ Printed: warm simulate time (median), compile time (persistent cache off), cold 
 
 W2: 1000 runs of W1 with Kv = linspace(5, 50, 1000), as the command
 ``nnfb run -m "gains.Kv=range(5,50,0.045)" record.sinks=[metrics]`` (batched launcher): wall time
-and peak memory of the whole command; against it the per-process path (one ``nnfb run`` per
-member, what a hand-written script or Hydra's basic launcher does) timed on 20 members and
-extrapolated to 1000.
+of the whole command run twice (the first compiles unless the persistent cache holds this
+structure already; the second is the everyday case) and the peak of the summed memory of its
+processes; against it the per-process path (one ``nnfb run`` per member, what a hand-written
+script or Hydra's basic launcher does) timed on 20 members and extrapolated to 1000.
 """
 
 import argparse
@@ -74,35 +75,55 @@ def bench_cold(repeats):
     return {"cold_first": times[0], "cold": statistics.median(times[1:])}
 
 
-MEASURE = """import resource, subprocess, sys, time
-start = time.perf_counter()
-code = subprocess.run(sys.argv[1:], capture_output=True).returncode
-print(time.perf_counter() - start, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, code)
-"""
+def _tree_rss_mb(root):
+    """Resident memory (MB) of a process and all its descendants, from /proc."""
+    children, rss = {}, {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            pid = int(stat.parent.name)
+            children.setdefault(int(fields[1]), []).append(pid)
+            rss[pid] = int(fields[21]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+        except (OSError, IndexError, ValueError):
+            continue
+    total, todo = 0.0, [root]
+    while todo:
+        pid = todo.pop()
+        total += rss.get(pid, 0.0)
+        todo.extend(children.get(pid, []))
+    return total
 
 
 def measured(cmd, cwd):
-    """Wall seconds and peak resident memory (MB) of a command."""
-    out = subprocess.run([sys.executable, "-c", MEASURE, *cmd], cwd=cwd, check=True,
-                         capture_output=True, text=True).stdout.split()
-    if out[2] != "0":
-        raise RuntimeError(f"{' '.join(cmd)} failed")
-    return float(out[0]), float(out[1]) / 1024
+    """Wall seconds of a command and the peak of the summed resident memory (MB) of its
+    process tree (the batched launcher runs worker processes), sampled every 20 ms."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    peak = 0.0
+    while proc.poll() is None:
+        peak = max(peak, _tree_rss_mb(proc.pid))
+        time.sleep(0.02)
+    seconds = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-500:]}")
+    return seconds, peak
 
 
 def bench_w2(members, subset):
     exe = str(Path(sys.executable).with_name("nnfb"))
     step = 45.0 / members
     with tempfile.TemporaryDirectory() as tmp:
-        batched = measured([exe, "run", "-m", f"gains.Kv=range(5,50,{step:g})",
-                            "record.sinks=[metrics]"], tmp)
+        command = [exe, "run", "-m", f"gains.Kv=range(5,50,{step:g})", "record.sinks=[metrics]"]
+        first = measured(command, tmp)
+        batched = measured(command, tmp)
         start = time.perf_counter()
         for kv in [5 + 45.0 * i / (subset - 1) for i in range(subset)]:
             subprocess.run([exe, "run", f"gains.Kv={kv}", "record.sinks=[metrics]",
                             f"hydra.run.dir=single/{kv}"], cwd=tmp, check=True,
                            capture_output=True)
         per_process = (time.perf_counter() - start) / subset * members
-    return {"batched": batched[0], "peak_mb": batched[1], "per_process": per_process}
+    return {"first": first[0], "batched": batched[0], "peak_mb": max(first[1], batched[1]),
+            "per_process": per_process}
 
 
 def line(name, value, unit="s", target=None, note=""):
@@ -136,8 +157,10 @@ def main(argv=None):
         return 0
     w2 = bench_w2(args.members, args.subset)
     print(f"W2: {args.members} runs of W1, Kv = linspace(5, 50), record.sinks=[metrics]")
-    line("batched sweep, whole command", w2["batched"], target=TARGET_W2_SECONDS)
-    line("batched sweep, peak memory", w2["peak_mb"] / 1024, unit="GB", target=TARGET_W2_GB)
+    line("batched sweep, first (compiles if not cached)", w2["first"], target=TARGET_W2_SECONDS)
+    line("batched sweep, again (warm cache)", w2["batched"], target=TARGET_W2_SECONDS)
+    line("batched sweep, peak memory (all processes)", w2["peak_mb"] / 1024, unit="GB",
+         target=TARGET_W2_GB)
     line(f"per-process path ({args.subset} members, extrapolated)", w2["per_process"])
     line("ratio per-process / batched", w2["per_process"] / w2["batched"], unit="x")
     return 0
