@@ -2,11 +2,13 @@
 and divergences are recorded, the summary has the right rows and types."""
 
 import json
+import pickle
 from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+import yaml
 from conftest import nnfb
 
 TIMING = ("compile_seconds", "simulate_seconds")
@@ -55,6 +57,28 @@ def test_batched_members_equal_unbatched(batched_and_basic):
                 assert ma[key] == mb[key], key
         assert (a / ".hydra" / "overrides.yaml").read_text() == (
             b / ".hydra" / "overrides.yaml").read_text()
+        ha, hb = (yaml.safe_load((p / ".hydra" / "hydra.yaml").read_text())["hydra"]
+                  for p in (a, b))
+        assert ha["job"]["num"] == hb["job"]["num"] == int(a.name)
+        assert ha["overrides"]["task"] == hb["overrides"]["task"]
+        assert ha["runtime"]["choices"] == {**hb["runtime"]["choices"],
+                                            "hydra/launcher": "batched"}
+        assert Path(ha["runtime"]["output_dir"]) == a.resolve()
+
+
+def test_small_sweep_members_run_the_job_callbacks(tmp_path):
+    """Hydra's job callbacks see each member of a batched sweep as a job, as with Hydra's own
+    launchers (here the callback pickles the job's config and its return)."""
+    callback = "+hydra.callbacks.pickle._target_=hydra.experimental.callbacks.PickleJobInfoCallback"
+    result, root = sweep(tmp_path, "callbacks", callback, "gains.Kv=10,20", "sim.t_final=1",
+                         "record.sinks=[metrics]")
+    assert result.returncode == 0, result.stderr
+    for member in member_dirs(root):
+        config = pickle.loads((member / ".hydra" / "config.pickle").read_bytes())
+        job_return = pickle.loads((member / ".hydra" / "job_return.pickle").read_bytes())
+        assert config.gains.Kv == job_return.cfg.gains.Kv == [10, 20][int(member.name)]
+        metrics = json.loads((member / "metrics.json").read_text())
+        assert job_return.return_value["rms_e_1"] == pytest.approx(metrics["rms_e_1"])
 
 
 def test_summary_rows_and_types(batched_and_basic):

@@ -1,24 +1,28 @@
-"""``hydra/launcher=batched``: a sweep whose members differ only in numbers is one vmapped
+"""``hydra/launcher=batched``: a sweep whose members differ only in numbers is one vectorized
 simulation.
 
-1. Every member's config is composed and built. A member whose overrides only set values of
-   existing keys is the base config of its config-group choices with those values put in (what
-   Hydra's composition gives, at a fraction of the cost: the values are set on the shared base,
-   the member is built and its resolved config kept as text, and the base is restored); any other
-   member is composed by Hydra in full. A member refused by validation is recorded as failed.
+1. Members of a sweep of up to ``large_sweep`` members are composed by Hydra as jobs: each gets
+   Hydra's ``hydra.yaml`` and, once its folder is written, the job callbacks'
+   ``on_job_start`` and ``on_job_end``. In a larger sweep, a member whose overrides only
+   set values of existing keys is its base config (one per set of config-group choices,
+   resolved once) with those values put in and the job's interpolations re-resolved: what
+   Hydra's composition gives, at a fraction of the cost; any other member is composed by Hydra.
+   A member refused by validation is recorded as failed.
 2. Members are grouped by structure: the pytree definitions and leaf shapes of plant, controller
    and reference and the integration plan (integrator, dt, t_final, bound, every).
-3. Each group is simulated with ``vmap`` in chunks of ``chunk_size`` members (the last chunk
-   padded, so one executable serves the group): peak memory is that of one chunk.
+3. Each group is simulated with the members on the last axis (``vmap_last``) in equal chunks of
+   at most ``chunk_size`` members (the last padded, so one executable serves the group): peak
+   memory is that of one chunk.
 4. Each member's run folder is written by the same code as a single run: ``.hydra/config.yaml``
-   and ``overrides.yaml``, the sinks, ``metrics.json`` (Hydra's per-job ``hydra.yaml`` and job
-   callbacks are not written or called).
+   and ``overrides.yaml``, the sinks, ``metrics.json``.
 
 Sweeps of more than ``large_sweep`` members write only ``metrics.json`` per member unless the
-sweep sets ``record.sinks`` itself. A group of at least ``4 * chunk_size`` members is split
-over ``workers`` processes (default: one per CPU core), each with its XLA pool on its own core.
+sweep sets ``record.sinks`` itself. A sweep of at least ``4 * chunk_size`` members per core is
+shared between this process and ``workers - 1`` worker processes (default: one per CPU core),
+each building, simulating and writing its share with its XLA pool on its own core.
 """
 
+import contextlib
 import functools
 import logging
 import os
@@ -31,7 +35,7 @@ import jax
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.utils import JobReturn, JobStatus, configure_log, filter_overrides, setup_globals
 from hydra.plugins.launcher import Launcher
-from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
+from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 
 from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.errors_cli import one_line
@@ -55,6 +59,8 @@ class Member:
         self.error = None
         self.base = None  # config-group choices of the base config, for a member of values
         self.values = {}
+        self.hydra_yaml = None  # Hydra's hydra.yaml, for a member composed as a Hydra job
+        self.job_config = None
 
 
 NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
@@ -238,6 +244,8 @@ def finish_member(m):
     hydra_dir.mkdir(parents=True, exist_ok=True)
     (hydra_dir / "config.yaml").write_text(m.config_yaml)
     (hydra_dir / "overrides.yaml").write_text(overrides_text(m.overrides))
+    if m.hydra_yaml is not None:
+        (hydra_dir / "hydra.yaml").write_text(m.hydra_yaml)
     if m.error is not None:
         write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
         return {"status": "failed"}, (f"member #{m.index} "
@@ -361,8 +369,9 @@ class BatchedSweep(Launcher):
         n_workers = min(self.workers, len(members) // (4 * self.chunk_size)) - 1
         workers = [Worker(core) for core in _other_cores(n_workers)]
         try:
+            as_jobs = len(members) <= self.large_sweep
             for m in members:
-                self._prepare(m, metrics_only)
+                self._prepare(m, metrics_only, as_jobs)
             shared = [m for m in members if m.base is not None]
             log.info("Launching %d jobs%s%s", len(members),
                      f" in {len(workers) + 1} processes" if workers else "",
@@ -398,6 +407,8 @@ class BatchedSweep(Launcher):
             ret = JobReturn(overrides=m.overrides, working_dir=str(m.out_dir), task_name="nnfb",
                             status=JobStatus.COMPLETED)
             ret.return_value = value
+            if m.job_config is not None:
+                self._job_callbacks(m, ret)
             results.append(ret)
         log.info("%d jobs as %d batched simulation(s) in %.1f s", len(members), simulations,
                  time.perf_counter() - start)
@@ -408,15 +419,20 @@ class BatchedSweep(Launcher):
         sweep = OmegaConf.to_container(self.config.hydra.sweep, resolve=False)
         return "override_dirname" not in str(sweep.get("subdir", ""))
 
-    def _prepare(self, m, metrics_only):
+    def _prepare(self, m, metrics_only, as_job):
         """Compose a member in full and build it, or (a member that sets only values) name its
-        base config and values, to be built where it is simulated."""
-        split = value_overrides(m.overrides) if self._fast_path_allowed() else None
+        base config and values, to be built where it is simulated. A member composed ``as_job``
+        also gets Hydra's ``hydra.yaml`` and, at the end, the job callbacks."""
+        split = None if as_job or not self._fast_path_allowed() else value_overrides(m.overrides)
         try:
             if split is None:
                 cfg = self.hydra_context.config_loader.load_sweep_config(self.config, m.overrides)
+                with open_dict(cfg):
+                    cfg.hydra.job.num = cfg.hydra.job.id = m.index
                 m.out_dir, m.choices = self._out_dir(cfg, m.index), _choices(cfg)
                 self._sweep_dirs.pop(id(cfg), None)
+                if as_job:
+                    self._start_job(m, cfg)
                 build_member(m, ResolvedBase(cfg), {}, metrics_only)
             else:
                 cfg = self._base(split[0])
@@ -426,6 +442,25 @@ class BatchedSweep(Launcher):
             m.error, m.base = one_line(ex), None
         if m.out_dir is None:
             m.out_dir = self._out_dir(self.config, m.index)
+
+    def _start_job(self, m, cfg):
+        """What Hydra's own launchers do for a job before running it."""
+        with read_write(cfg.hydra.runtime), open_dict(cfg.hydra.runtime):
+            cfg.hydra.runtime.output_dir = os.path.abspath(m.out_dir)
+        m.job_config = cfg
+        m.hydra_yaml = OmegaConf.to_yaml(OmegaConf.masked_copy(cfg, "hydra"))
+
+    def _job_callbacks(self, m, ret):
+        """``on_job_start`` and ``on_job_end`` of the job callbacks, one member after another
+        once the members are simulated together (a callback may keep state from the start of
+        a job to its end, as Hydra's own ``PickleJobInfoCallback`` does)."""
+        cfg = m.job_config
+        task = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+        ret.cfg, ret.hydra_cfg = task, OmegaConf.masked_copy(cfg, "hydra")
+        callbacks = self.hydra_context.callbacks
+        with _hydra_config(cfg):
+            callbacks.on_job_start(config=cfg, task_function=self.task_function)
+            callbacks.on_job_end(config=cfg, job_return=ret)
 
     def _out_dir(self, cfg, index):
         key = id(cfg)
@@ -440,6 +475,18 @@ class BatchedSweep(Launcher):
             cfg.hydra.job.num = index
             cfg.hydra.job.id = index
         return Path(str(cfg.hydra.sweep.dir)) / str(cfg.hydra.sweep.subdir)
+
+
+@contextlib.contextmanager
+def _hydra_config(cfg):
+    from hydra.core.hydra_config import HydraConfig
+
+    saved = HydraConfig.instance().cfg
+    HydraConfig.instance().set_config(cfg)
+    try:
+        yield
+    finally:
+        HydraConfig.instance().cfg = saved
 
 
 def _choices(cfg):
