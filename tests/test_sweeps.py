@@ -245,3 +245,57 @@ def test_worker_processes_give_the_same_members(tmp_path):
         ma, mb = (json.loads((p / "metrics.json").read_text()) for p in (a, b))
         for key in ("rms_e_1", "rms_e_final_2", "final_W_norm", "max_V_norm"):
             assert ma[key] == pytest.approx(mb[key], rel=1e-10), key
+
+
+def test_interrupted_share_keeps_what_it_finished(tmp_path):
+    """Ctrl-C during a share of a sweep: the chunk running keeps its samples, the chunks not
+    started are skipped, and every member still gets a metrics.json saying so."""
+    from nnfbctl.config.build import build, config_text, job_config
+    from nnfbctl.config.compose import compose
+    from nnfbctl.sweep.batched import Member, run_share
+
+    members = []
+    for i, kv in enumerate((10, 20, 30)):
+        job = job_config(compose(["controller=pd", f"gains.Kv={kv}", "sim.t_final=1",
+                                  "record.sinks=[metrics]"]))
+        m = Member(i, [f"gains.Kv={kv}"])
+        m.setup, m.config_yaml, m.out_dir = build(job), config_text(job), tmp_path / str(i)
+        members.append(m)
+
+    def ctrl_c(done):
+        raise KeyboardInterrupt
+
+    results, _ = run_share(members, {}, False, 1, ctrl_c)
+    statuses = [json.loads((m.out_dir / "metrics.json").read_text())["status"] for m in members]
+    assert statuses == ["interrupted"] * 3
+    assert members[0].trajectory.n_samples == 101
+    assert members[1].trajectory is None and members[2].trajectory is None
+    assert [value["status"] for value, _ in results] == ["interrupted"] * 3
+
+
+def test_ctrl_c_stops_a_sweep_with_exit_130(tmp_path):
+    """SIGINT to a running batched sweep: it stops, every member has a metrics.json (finished or
+    interrupted), the summary counts them, and the exit status is 130."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    exe = Path(sys.executable).with_name("nnfb")
+    cmd = [str(exe), "run", "-m", "hydra.sweep.dir=multirun/stop", "gains.Kv=range(10,42)",
+           "sim.t_final=60", "record.sinks=[metrics]", "hydra.launcher.chunk_size=8"]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    for line in proc.stdout:
+        if "Launching" in line:
+            break
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    output = line + proc.stdout.read()
+    assert proc.wait(timeout=120) == 130, output
+    root = tmp_path / "multirun" / "stop"
+    statuses = [json.loads((d / "metrics.json").read_text())["status"]
+                for d in member_dirs(root)]
+    assert len(statuses) == 32 and "interrupted" in statuses, output
+    assert "members did not finish" in output
+    assert len(pq.read_table(root / "summary.parquet")) == 32

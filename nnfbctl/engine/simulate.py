@@ -254,7 +254,8 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
     members (all at once by default; the chunks are made equal and the last one padded, so
     that one executable serves every chunk);
     returns a list of :class:`Trajectory`, one per member, each equal to the run alone to
-    round-off. ``progress(members_done, members)`` is called as segments finish."""
+    round-off. ``progress(members_done, members)`` is called as segments finish. After an
+    interruption (Ctrl-C) the chunks not started are skipped: the list is then shorter."""
     members = list(zip(plants, controllers, references))
     chunk = len(members)
     if chunk_size and chunk_size < len(members):  # equal chunks of at most chunk_size
@@ -277,6 +278,8 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
         for i in range(len(part)):
             signals = {k: v[i] for k, v in raw["signals"].items()}
             out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
+        if raw["status"] == "interrupted":
+            break
     return out
 
 

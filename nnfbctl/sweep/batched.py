@@ -27,6 +27,7 @@ import functools
 import logging
 import os
 import re
+import signal
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -207,8 +208,9 @@ def build_member(m, base, values, metrics_only):
 
 
 def simulate_group(group, chunk_size, progress=None):
-    """Simulate members of one structure in this process: vmapped in chunks, or one by one
-    with the adaptive integrator."""
+    """Simulate members of one structure in this process: vectorized in chunks, or one by one
+    with the adaptive integrator. Returns ``False`` if interrupted (Ctrl-C, or ``progress``
+    raising ``KeyboardInterrupt``): members not started keep no trajectory."""
     from nnfbctl.engine.simulate import simulate_batch
     from nnfbctl.runner import run_simulation
 
@@ -216,9 +218,11 @@ def simulate_group(group, chunk_size, progress=None):
     if sim["integrator"] == "dop853":
         for i, m in enumerate(group):
             m.trajectory = run_simulation(m.setup)
+            if m.trajectory.status == "interrupted":
+                return False
             if progress is not None:
                 progress(i + 1, len(group))
-        return
+        return True
     trajectories = simulate_batch(
         [m.setup.plant for m in group], [m.setup.controller for m in group],
         [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
@@ -226,6 +230,7 @@ def simulate_group(group, chunk_size, progress=None):
         progress=progress)
     for m, traj in zip(group, trajectories):
         m.trajectory = traj
+    return len(trajectories) == len(group) and trajectories[-1].status != "interrupted"
 
 
 def overrides_text(overrides):
@@ -246,6 +251,9 @@ def finish_member(m):
     (hydra_dir / "overrides.yaml").write_text(overrides_text(m.overrides))
     if m.hydra_yaml is not None:
         (hydra_dir / "hydra.yaml").write_text(m.hydra_yaml)
+    if m.error is None and m.trajectory is None:
+        write_metrics(m.out_dir / "metrics.json", {"status": "interrupted", "t_end": 0.0})
+        return {"status": "interrupted"}, None
     if m.error is not None:
         write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
         return {"status": "failed"}, (f"member #{m.index} "
@@ -253,7 +261,7 @@ def finish_member(m):
                                       f"{m.error}")
     metrics = write_outputs(m.out_dir, m.trajectory, m.setup, m.config_yaml, m.choices)
     warning = None
-    if metrics["status"] != "ok":
+    if metrics["status"] == "diverged":  # interrupted members are counted by the summary
         warning = (f"member #{m.index}: {metrics['status']} at t = "
                    f"{metrics.get('t_diverged', metrics['t_end'])} s")
     return (metrics.get(m.objective) if m.objective else metrics), warning
@@ -277,16 +285,31 @@ def run_share(members, bases, metrics_only, chunk_size, progress=None):
         if m.error is None:
             groups[structure_key(m.setup)].append(m)
     done = 0
-    for group in groups.values():
-        report = None if progress is None else (lambda d, _n, o=done: progress(o + d))
-        simulate_group(group, chunk_size, report)
-        done += len(group)
+    try:
+        for group in groups.values():
+            report = None if progress is None else (lambda d, _n, o=done: progress(o + d))
+            if not simulate_group(group, chunk_size, report):
+                break
+            done += len(group)
+    except KeyboardInterrupt:  # outside a simulation loop (compiling): members not run
+        pass
     return [finish_member(m) for m in members], len(groups)
 
 
-def _start_worker(core):
+_stop = None  # in a worker: the main process's event asking it to stop (Ctrl-C there)
+
+
+def _start_worker(core, stop):
+    global _stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the main process handles Ctrl-C
+    _stop = stop
     os.environ["NNFB_XLA_CORE"] = str(core)
     import nnfbctl  # noqa: F401  (starts the backend on that core)
+
+
+def _stop_requested(_done):
+    if _stop.is_set():
+        raise KeyboardInterrupt
 
 
 def _worker_share(members, bases, metrics_only, chunk_size):
@@ -295,18 +318,18 @@ def _worker_share(members, bases, metrics_only, chunk_size):
     setup_globals()
     if bases:
         HydraConfig.instance().set_config(next(iter(bases.values())))
-    return run_share(members, bases, metrics_only, chunk_size)
+    return run_share(members, bases, metrics_only, chunk_size, _stop_requested)
 
 
 class Worker:
     """A process with its XLA pool on its own core, started ahead of the work it will get."""
 
-    def __init__(self, core):
+    def __init__(self, core, stop):
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
         self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                        initializer=_start_worker, initargs=(core,))
+                                        initializer=_start_worker, initargs=(core, stop))
         self.pool.submit(os.getpid)  # spawn now, while the main process prepares the sweep
 
     def run(self, members, bases, metrics_only, chunk_size):
@@ -314,6 +337,16 @@ class Worker:
 
     def close(self):
         self.pool.shutdown(cancel_futures=True)
+
+
+def _stop_event():
+    import multiprocessing
+
+    return multiprocessing.get_context("spawn").Event()
+
+
+def _interrupted(m):
+    return m.error is None and (m.trajectory is None or m.trajectory.status == "interrupted")
 
 
 def _other_cores(count):
@@ -367,7 +400,8 @@ class BatchedSweep(Launcher):
                              for o in job_overrides[0]) if job_overrides else False
         metrics_only = len(members) > self.large_sweep and not explicit_sinks
         n_workers = min(self.workers, len(members) // (4 * self.chunk_size)) - 1
-        workers = [Worker(core) for core in _other_cores(n_workers)]
+        stop = _stop_event() if n_workers > 0 else None
+        workers = [Worker(core, stop) for core in _other_cores(n_workers)]
         try:
             as_jobs = len(members) <= self.large_sweep
             for m in members:
@@ -385,6 +419,8 @@ class BatchedSweep(Launcher):
                 own, self._bases, metrics_only, self.chunk_size,
                 None if bar is None else (lambda done: bar(done, len(members))))
             outcomes = dict(zip((m.index for m in own), results))
+            if stop is not None and any(_interrupted(m) for m in own):
+                stop.set()
             for future, lo, hi in zip(futures, bounds[1:], bounds[2:]):
                 part = shared[lo:hi]
                 try:

@@ -98,7 +98,8 @@ def write_summary(sweep_dir):
 
 
 class SweepSummary(Callback):
-    """Writes the summary when a multirun ends; exits non-zero if a member failed."""
+    """Writes the summary when a multirun ends; exits with 130 if the sweep was interrupted,
+    else with 1 if a member failed."""
 
     def on_multirun_end(self, config, **kwargs):
         path, rows = write_summary(config.hydra.sweep.dir)
@@ -107,8 +108,13 @@ class SweepSummary(Callback):
         statuses = [row["status"] for row in rows]
         log.info("sweep summary: %s (%d members: %s)", path, len(rows), ", ".join(
             f"{statuses.count(s)} {s}" for s in dict.fromkeys(statuses)))
-        failed = statuses.count("failed")
+        failed, interrupted = statuses.count("failed"), statuses.count("interrupted")
         if failed:
             log.error("%d of %d members failed; see the 'error' column of %s", failed,
                       len(rows), path)
+        if interrupted:
+            log.warning("interrupted: %d of %d members did not finish (status 'interrupted')",
+                        interrupted, len(rows))
+            sys.exit(130)
+        if failed:
             sys.exit(1)
