@@ -12,7 +12,7 @@ class BatchedLauncherConf:
     _target_: str = "hydra_plugins.nnfb_batched_launcher.batched_launcher.BatchedLauncher"
     chunk_size: int = 64  # members per vmapped call (bounds peak memory)
     large_sweep: int = 50  # above this many members, write only metrics unless record.sinks is set
-    workers: int = 0  # processes for groups of >= 4 chunks (0: one per CPU core)
+    workers: int = 0  # processes sharing a sweep of >= 4 chunks each (0: one per CPU core)
 
 
 ConfigStore.instance().store(
