@@ -299,3 +299,21 @@ def test_ctrl_c_stops_a_sweep_with_exit_130(tmp_path):
     assert len(statuses) == 32 and "interrupted" in statuses, output
     assert "members did not finish" in output
     assert len(pq.read_table(root / "summary.parquet")) == 32
+
+
+def test_member_from_resolved_base_equals_hydra_composition():
+    """A member of values built from the base resolved once is the config Hydra composes for it,
+    interpolations included (sim.seed feeds plant.seed and controller.seed); the base is left
+    as it was."""
+    from nnfbctl.config.build import job_config
+    from nnfbctl.config.compose import compose
+    from nnfbctl.sweep.batched import ResolvedBase
+
+    base = compose(["controller=nn"])
+    before = job_config(base)
+    resolved = ResolvedBase(base)
+    for values in ({"gains.Kv": 33.0, "sim.seed": 7}, {"plant.m2": 2.0}, {}):
+        overrides = ["controller=nn", *(f"{k}={v}" for k, v in values.items())]
+        assert resolved.member_job(values) == job_config(compose(overrides)), values
+    assert resolved.member_job({"sim.seed": 7})["plant"]["seed"] == 7
+    assert job_config(base) == before

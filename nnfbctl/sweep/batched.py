@@ -94,7 +94,7 @@ def value_overrides(overrides):
         key = item.key_or_group
         if item.is_add() or item.is_delete() or item.is_force_add() or item.package:
             return None
-        if "." in key and not key.startswith("hydra."):
+        if "." in key and not key.startswith("hydra.") and SIMPLE_KEY.match(key):
             values[key] = item.value()
         elif "." not in key and "/" not in key:
             groups.append(text)
@@ -146,12 +146,15 @@ class ResolvedBase:
     def __init__(self, cfg):
         self.cfg = cfg
         self.job = job_config(cfg)
-        self.interpolations = [
-            path for path, value in _leaves({
-                key: OmegaConf.to_container(cfg[key], resolve=False)
-                if isinstance(cfg[key], DictConfig | ListConfig) else cfg._get_node(key)._value()
-                for key in self.job})
-            if isinstance(value, str | list) and "${" in str(value)]
+        raw = {}
+        for key in self.job:
+            node = cfg._get_node(key)
+            if isinstance(node, DictConfig | ListConfig) and not node._is_interpolation():
+                raw[key] = OmegaConf.to_container(node, resolve=False)
+            else:
+                raw[key] = node._value()
+        self.interpolations = [path for path, value in _leaves(raw)
+                               if isinstance(value, str | list) and "${" in str(value)]
 
     def member_job(self, values):
         cfg = self.cfg
