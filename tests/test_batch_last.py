@@ -4,6 +4,7 @@ it rewrites and on those it hands to ``jax.vmap``, and batched noisy runs equal 
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from nnfbctl import simulate, simulate_batch
 from nnfbctl.controllers.lewis_nn import LewisNN
@@ -54,12 +55,8 @@ def test_vmap_last_equals_vmap():
 
 def test_vmap_last_checks_axes_against_arguments():
     A, x, shared, keys = members_data()
-    try:
+    with pytest.raises(ValueError, match="in_axes"):
         vmap_last(per_member, ((-1, -1), -1, None, -1), MEMBERS)(A, x, shared, keys)
-    except ValueError as err:
-        assert "in_axes" in str(err)
-    else:
-        raise AssertionError("mismatched in_axes were accepted")
 
 
 def test_batched_noisy_members_equal_single_runs():
