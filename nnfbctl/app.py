@@ -10,6 +10,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
+from nnfbctl.config import guard
 from nnfbctl.config.schema import register
 from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line, run_and_report
@@ -18,6 +19,7 @@ from nnfbctl.record.metrics import write_metrics
 from nnfbctl.sweep.batched import validate_representatives
 
 register()
+guard.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 log = logging.getLogger("nnfb")
 

@@ -1,12 +1,12 @@
 """From a composed config to components, refusing bad input before anything runs.
 
-* Only callables under ``nnfbctl.`` may be named by ``_target_`` (a config cannot run code).
+* ``_target_`` may name only a registered component factory of its group (a config cannot run
+  code; :mod:`nnfbctl.registry`).
 * A component node's keys are checked against its target's signature (unknown key, wrong type).
 * Values are checked by the components themselves and reported under their group's key.
 """
 
 import functools
-import importlib
 import inspect
 from dataclasses import dataclass
 from numbers import Number
@@ -14,25 +14,22 @@ from numbers import Number
 import jax.numpy as jnp
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from nnfbctl import registry
 from nnfbctl.config.schema import INTEGRATORS, SINKS
 from nnfbctl.errors import ConfigError, gain_matrix, require_positive
 
-ALLOWED_PREFIX = "nnfbctl."
-COMPONENT_GROUPS = ("plant", "controller", "reference")
+COMPONENT_GROUPS = tuple(registry.COMPONENT_PACKAGES)
+JOB_KEYS = (*COMPONENT_GROUPS, "gains", "sim", "record", "objective")
 
 
 def check_targets(node, path=""):
-    """Refuse any ``_target_`` outside the package, anywhere in the job's resolved config."""
+    """Refuse any ``_target_`` of the job's resolved config that does not name a factory of its
+    component group (:mod:`nnfbctl.registry`); nothing else in a job is ever instantiated."""
     if isinstance(node, dict):
         for key, value in node.items():
             child_path = f"{path}.{key}" if path else str(key)
             if key == "_target_":
-                if not isinstance(value, str) or not value.startswith(ALLOWED_PREFIX):
-                    raise ConfigError(
-                        child_path,
-                        f"{value!r} is refused: only callables under {ALLOWED_PREFIX} may be "
-                        "instantiated from a config",
-                    )
+                resolve_target(value, child_path)
             else:
                 check_targets(value, child_path)
     elif isinstance(node, list):
@@ -40,24 +37,26 @@ def check_targets(node, path=""):
             check_targets(item, f"{path}[{i}]")
 
 
+def resolve_target(target, key):
+    """The registered factory named by ``target`` at config key ``key`` (``plant._target_``)."""
+    group = key.rpartition("._target_")[0]
+    if not isinstance(target, str):
+        raise ConfigError(key, f"must be the name of a factory, got {target!r}")
+    if group not in registry.COMPONENT_PACKAGES:
+        raise ConfigError(key, f"{target!r} is refused: only the plant, controller and "
+                          "reference of a config name a factory")
+    try:
+        return _resolve_cached(target, group)
+    except registry.UnknownTarget:
+        names = ", ".join(t.rsplit(".", 2)[-2] + "." + t.rsplit(".", 1)[-1]
+                          for t in registry.known(group))
+        raise ConfigError(key, f"{target!r} is refused: not a {group} factory of nnfb "
+                          f"(known: {names}; nnfb list {group})") from None
+
+
 @functools.lru_cache(maxsize=256)
-def resolve_target(path, key):
-    module_path, _, attr = path.rpartition(".")
-    obj = None
-    while module_path:
-        try:
-            obj = importlib.import_module(module_path)
-            break
-        except ModuleNotFoundError:
-            module_path, _, head = module_path.rpartition(".")
-            attr = f"{head}.{attr}"
-    if obj is None:
-        raise ConfigError(key, f"cannot import {path!r}")
-    for part in attr.split("."):
-        if not hasattr(obj, part):
-            raise ConfigError(key, f"{path!r} does not exist")
-        obj = getattr(obj, part)
-    return obj
+def _resolve_cached(target, group):
+    return registry.resolve(target, group)
 
 
 def _type_error(default, value):
@@ -90,7 +89,7 @@ def build_component(params, group, **context):
     """Call ``params["_target_"]`` with the other keys plus the ``context`` values it accepts."""
     params = dict(params)
     target = resolve_target(params.pop("_target_"), f"{group}._target_")
-    signature = _signature(target)
+    signature = _signature(target.function)
     accepted = [
         name for name, p in signature.parameters.items()
         if name not in context and p.kind is not inspect.Parameter.VAR_KEYWORD
@@ -182,6 +181,9 @@ def build(cfg):
     """Check the whole config and build the components of one run. ``cfg`` is the composed
     config or its :func:`job_config`."""
     job = cfg if isinstance(cfg, dict) else job_config(cfg)
+    for key in job:
+        if key not in JOB_KEYS:
+            raise ConfigError(key, f"unknown top-level key; allowed: {', '.join(JOB_KEYS)}")
     check_targets(job)
     sim, record = job["sim"], job["record"]
     check_sim(sim)

@@ -4,12 +4,14 @@ from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 
+from nnfbctl.config import guard
 from nnfbctl.config.schema import register
 from nnfbctl.paths import CONF_DIR
 
 
 def compose(overrides=()):
     register()
+    guard.install()
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(config_name="config", overrides=list(overrides))

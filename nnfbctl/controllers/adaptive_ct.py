@@ -30,6 +30,7 @@ from nnfbctl.errors import ConfigError
 from nnfbctl.linalg import mv
 from nnfbctl.plants.mechanical import solve_inertia
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 
 def error_system(Kp, Kv):
@@ -71,6 +72,7 @@ class AdaptiveComputedTorque:
 
     uses_acceleration = True
 
+    @factory("controller")
     @classmethod
     def create(cls, plant, Kp, Kv, Lam, Gamma=10.0, theta0=(0.5, 1.5), lower=0.1, upper=10.0,
                Q=None, estimate_friction=False):

@@ -25,6 +25,7 @@ from nnfbctl.controllers.base import (
 )
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 
 @component
@@ -38,6 +39,7 @@ class AdaptiveLIP:
     names: tuple = static(())
     estimate_friction: bool = static(False)
 
+    @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction=False):
         names = plant.model.parameter_names(estimate_friction)

@@ -13,6 +13,7 @@ from nnfbctl.controllers.base import filtered_errors
 from nnfbctl.controllers.robust import BoundingFunction, boundary_layer_term
 from nnfbctl.errors import require_positive
 from nnfbctl.pytree import component
+from nnfbctl.registry import factory
 
 
 @component
@@ -21,6 +22,7 @@ class AdaptiveRobust:
     bound: BoundingFunction
     eps: jnp.ndarray
 
+    @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction=False,
                bound=(0.5, 0.0, 0.0), bound_zeta=0.0, eps=0.05):

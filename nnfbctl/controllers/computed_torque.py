@@ -15,6 +15,7 @@ from nnfbctl.errors import ConfigError
 from nnfbctl.linalg import mv
 from nnfbctl.plants.twolink import MASSES
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 
 @component
@@ -25,11 +26,13 @@ class ComputedTorque:
     Lam: jnp.ndarray
     log_masses: bool = static(False)
 
+    @factory("controller")
     @classmethod
     def exact(cls, plant, Kp, Kv, Lam):
         """``ct``: the plant's own (nominal, no payload) model."""
         return cls(plant.model, Kp, Kv, Lam)
 
+    @factory("controller")
     @classmethod
     def approximate(cls, plant, Kp, Kv, Lam, m1_hat=0.85, m2_hat=2.2):
         """``ct_approx``: the plant's structure with estimated masses."""

@@ -11,6 +11,7 @@ import jax.numpy as jnp
 from nnfbctl.controllers.base import NO_STATE, filtered_errors
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
+from nnfbctl.registry import factory
 
 
 @component
@@ -19,6 +20,7 @@ class FeedbackLinearization:
     Kv: jnp.ndarray
     Lam: jnp.ndarray
 
+    @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam):
         return cls(plant.model, Kv, Lam)

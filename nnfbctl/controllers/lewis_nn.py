@@ -23,6 +23,7 @@ from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.pytree import component
+from nnfbctl.registry import factory
 
 
 def nn_input(e, edot, ref):
@@ -40,6 +41,7 @@ class LewisNN:
     Zm: float
     V0: jnp.ndarray
 
+    @factory("controller")
     @classmethod
     def create(cls, Kv, Lam, hidden=10, F=50.0, G=10.0, kappa=0.1, Kz=0.1, Zm=20.0,
                V_init_scale=1.0, seed=0):

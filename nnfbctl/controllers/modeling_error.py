@@ -28,6 +28,7 @@ from nnfbctl.controllers.base import estimate_signals, filtered_errors, paramete
 from nnfbctl.errors import require_nonnegative, require_positive
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
+from nnfbctl.registry import factory
 
 
 def model_bounds(model, samples=65):
@@ -81,6 +82,7 @@ class ModelingError:
 
     uses_acceleration = True
 
+    @factory("controller")
     @classmethod
     def create(cls, plant, Kp, Kv, Lam, gamma=1.0, h=0.0, theta0=0.0):
         require_positive("gamma", gamma)

@@ -11,6 +11,7 @@ from nnfbctl.controllers.base import NO_STATE, tracking_errors
 from nnfbctl.errors import gain_matrix
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 
 @component
@@ -20,6 +21,7 @@ class PD:
     Ki: jnp.ndarray
     has_integral: bool = static(False)
 
+    @factory("controller")
     @classmethod
     def create(cls, Kv, Lam, Ki=None):
         """``Ki``: none (PD), or a scalar, per-joint list or matrix, positive definite."""

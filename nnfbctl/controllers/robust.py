@@ -16,6 +16,7 @@ from nnfbctl.controllers.base import NO_STATE, filtered_errors, nominal_model
 from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
+from nnfbctl.registry import factory
 
 
 @component
@@ -53,6 +54,7 @@ class Robust:
     bound: BoundingFunction
     eps: jnp.ndarray
 
+    @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, nominal=None, bound=(0.0, 3.2, 0.0), bound_zeta=0.0,
                eps=0.05):

@@ -13,6 +13,7 @@ import jax.numpy as jnp
 from nnfbctl.errors import require_positive
 from nnfbctl.plants.mechanical import MechanicalPlant, UnitInertiaModel
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 PARAMETERS = ("c1", "c2", "Fc", "k1", "k3")
 
@@ -44,6 +45,7 @@ class Lagrange1Model(UnitInertiaModel):
 class Lagrange1:
     """``plant=lagrange1``."""
 
+    @factory("plant")
     @staticmethod
     def create(c1=0.5, c2=0.3, Fc=0.8, k1=2.0, k3=1.0, eps_friction=0.05, y0=0.0, ydot0=0.0,
                disturbance="none", disturbance_amplitude=0.0, disturbance_frequency=1.0,

@@ -11,6 +11,7 @@ import jax.numpy as jnp
 
 from nnfbctl.plants.mechanical import MechanicalPlant, UnitInertiaModel
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 PARAMETERS = ("a1", "a2")
 
@@ -36,6 +37,7 @@ class Linear2Model(UnitInertiaModel):
 class Linear2:
     """``plant=linear2``."""
 
+    @factory("plant")
     @staticmethod
     def create(a1=3.0, a2=5.0, y0=0.0, ydot0=0.0, disturbance="none", disturbance_amplitude=0.0,
                disturbance_frequency=1.0, noise_y=0.0, noise_ydot=0.0, seed=0):

@@ -14,6 +14,7 @@ import jax.numpy as jnp
 from nnfbctl.errors import require_nonnegative, require_positive
 from nnfbctl.plants.mechanical import MechanicalPlant, RigidBodyModel, joint_vector
 from nnfbctl.pytree import component, static
+from nnfbctl.registry import factory
 
 MASSES = ("m1", "m2")
 FRICTION = ("fv1", "fv2", "fc1", "fc2")
@@ -129,6 +130,7 @@ class TwoLinkModel(RigidBodyModel):
 class TwoLinkArm:
     """``plant=twolink``: the two-link arm as a :class:`MechanicalPlant`."""
 
+    @factory("plant")
     @staticmethod
     def create(m1=0.8, m2=2.3, a1=1.0, a2=1.0, g=9.8, q0=(0.0, 0.0), qdot0=(0.0, 0.0),
                friction_viscous=(0.0, 0.0), friction_coulomb=(0.0, 0.0), disturbance="none",

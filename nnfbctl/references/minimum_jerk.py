@@ -9,6 +9,7 @@ import jax.numpy as jnp
 
 from nnfbctl.pytree import component
 from nnfbctl.references.sinusoid import joint_array
+from nnfbctl.registry import factory
 from nnfbctl.types import ReferenceSample
 
 
@@ -19,6 +20,7 @@ class MinimumJerk:
     t_start: jnp.ndarray
     duration: jnp.ndarray
 
+    @factory("reference")
     @classmethod
     def create(cls, start=0.0, goal=1.0, t_start=0.0, duration=2.0, n_joints=2):
         return cls(

@@ -4,6 +4,7 @@ import jax.numpy as jnp
 
 from nnfbctl.pytree import component
 from nnfbctl.references.sinusoid import joint_array
+from nnfbctl.registry import factory
 from nnfbctl.types import ReferenceSample
 
 
@@ -11,6 +12,7 @@ from nnfbctl.types import ReferenceSample
 class SetPoint:
     value: jnp.ndarray
 
+    @factory("reference")
     @classmethod
     def create(cls, value=0.0, n_joints=2):
         return cls(joint_array(value, n_joints))

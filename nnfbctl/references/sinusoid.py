@@ -9,6 +9,7 @@ import math
 import jax.numpy as jnp
 
 from nnfbctl.pytree import component
+from nnfbctl.registry import factory
 from nnfbctl.types import ReferenceSample
 
 
@@ -31,6 +32,7 @@ class Sinusoid:
     phase: jnp.ndarray
     offset: jnp.ndarray
 
+    @factory("reference")
     @classmethod
     def create(cls, amplitude=1.0, frequency=1.0, phase=0.0, offset=0.0, n_joints=2):
         return cls(*(joint_array(v, n_joints) for v in (amplitude, frequency, phase, offset)))

@@ -1,0 +1,105 @@
+"""The component factories a config may name by ``_target_``, and nothing else.
+
+A factory is marked where it is defined::
+
+    class PD:
+        @factory("controller")
+        @classmethod
+        def create(cls, Kv, Lam): ...
+
+which records ``nnfbctl.controllers.pd.PD.create`` as a controller factory when the class is
+created. :func:`resolve` turns a ``_target_`` string into a factory by importing the module the
+string names (only modules of the component packages) and looking the whole string up in the
+registry: no attribute of anything is walked, so a string that reaches some other callable
+through a module's imports (``nnfbctl.cli.os.system``) names nothing.
+"""
+
+import importlib
+import importlib.util
+import pkgutil
+from dataclasses import dataclass
+
+COMPONENT_PACKAGES = {
+    "plant": "nnfbctl.plants",
+    "controller": "nnfbctl.controllers",
+    "reference": "nnfbctl.references",
+}
+
+
+@dataclass(frozen=True)
+class Factory:
+    group: str
+    owner: type
+    name: str
+
+    @property
+    def target(self):
+        return f"{self.owner.__module__}.{self.owner.__qualname__}.{self.name}"
+
+    def __call__(self, *args, **kwargs):
+        return getattr(self.owner, self.name)(*args, **kwargs)
+
+    @property
+    def function(self):
+        """The callable itself (for its signature)."""
+        return getattr(self.owner, self.name)
+
+
+FACTORIES: dict[str, Factory] = {}
+
+
+class factory:  # noqa: N801 - used as a decorator
+    """Mark a (static or class) method as the factory of a component of ``group``."""
+
+    def __init__(self, group):
+        if group not in COMPONENT_PACKAGES:
+            raise ValueError(f"unknown component group {group!r}")
+        self.group = group
+        self.method = None
+
+    def __call__(self, method):
+        self.method = method
+        return self
+
+    def __set_name__(self, owner, name):
+        setattr(owner, name, self.method)
+        entry = Factory(self.group, owner, name)
+        FACTORIES[entry.target] = entry
+
+
+class UnknownTarget(LookupError):
+    """``_target_`` names no factory of the group."""
+
+
+def _import_named_module(target, package):
+    """Import the longest prefix of ``target`` that is a module inside ``package``."""
+    parts = target.split(".")
+    for end in range(len(parts) - 1, 0, -1):
+        name = ".".join(parts[:end])
+        if name != package and not name.startswith(package + "."):
+            continue
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError):
+            spec = None
+        if spec is not None:
+            importlib.import_module(name)
+            return
+
+
+def known(group):
+    """Every factory of ``group`` (imports the group's modules)."""
+    package = importlib.import_module(COMPONENT_PACKAGES[group])
+    for info in pkgutil.iter_modules(package.__path__, package.__name__ + "."):
+        importlib.import_module(info.name)
+    return sorted(t for t, f in FACTORIES.items() if f.group == group)
+
+
+def resolve(target, group):
+    """The factory of ``group`` that ``target`` names; :class:`UnknownTarget` otherwise."""
+    if isinstance(target, str):
+        _import_named_module(target, COMPONENT_PACKAGES[group])
+        entry = FACTORIES.get(target)
+        if entry is not None and entry.group == group:
+            return entry
+    raise UnknownTarget(target)
