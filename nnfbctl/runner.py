@@ -35,9 +35,7 @@ def write_outputs(out_dir, traj, setup, config_yaml, choices):
     add_pe_level(traj, setup.record["pe_window"])
     metrics = compute_metrics(traj, setup.record["final_window"])
     metrics = {"choices": choices, **metrics}
-    if hasattr(setup.controller, "report"):
-        metrics.update(setup.controller.report(setup.plant, setup.reference,
-                                               setup.sim["t_final"]))
+    metrics.update(setup.controller.report(setup.plant, setup.reference, setup.sim["t_final"]))
     sinks = setup.record["sinks"]
     if "parquet" in sinks:
         from nnfbctl.record.parquet import write_timeseries

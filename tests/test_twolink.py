@@ -9,6 +9,7 @@ from nnfbctl import simulate
 from nnfbctl.controllers.base import NO_STATE
 from nnfbctl.errors import ConfigError
 from nnfbctl.plants.twolink import TwoLinkArm, TwoLinkModel
+from nnfbctl.protocols import Controller
 from nnfbctl.pytree import component
 from nnfbctl.references.setpoint import SetPoint
 
@@ -52,11 +53,10 @@ def test_gravity_is_gradient_of_potential(model):
 
 
 @component
-class GravityCompensation:
+class GravityCompensation(Controller):
     """tau = G(q) of the true model: M qddot + Vm qdot = 0, so the kinetic energy is constant."""
 
     model: TwoLinkModel
-    Lam: jnp.ndarray
 
     def initial_state(self):
         return NO_STATE
@@ -77,13 +77,13 @@ def _energy_drift(plant, controller, kinetic_only):
 
 def test_energy_conserved_with_gravity_compensated():
     plant = TwoLinkArm.create(q0=(0.3, -0.4), qdot0=(1.0, -0.5))
-    controller = GravityCompensation(plant.model, jnp.eye(2))
+    controller = GravityCompensation(plant.model)
     assert _energy_drift(plant, controller, kinetic_only=True) < 1e-9
 
 
 def test_friction_dissipates_energy():
     plant = TwoLinkArm.create(q0=(0.3, -0.4), qdot0=(1.0, -0.5), friction_viscous=(0.5, 0.5))
-    controller = GravityCompensation(plant.model, jnp.eye(2))
+    controller = GravityCompensation(plant.model)
     traj = simulate(plant, controller, SetPoint.create(0.0), t_final=5.0)
     ke = [float(plant.model.kinetic_energy(jnp.asarray(a), jnp.asarray(b)))
           for a, b in zip(traj["q"], traj["qdot"])]

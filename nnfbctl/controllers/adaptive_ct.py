@@ -21,6 +21,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
 from nnfbctl.controllers.base import (
+    FilteredErrorController,
     adaptation_gain,
     estimate_signals,
     filtered_errors,
@@ -29,6 +30,7 @@ from nnfbctl.controllers.base import (
 from nnfbctl.errors import ConfigError
 from nnfbctl.linalg import mv
 from nnfbctl.plants.mechanical import solve_inertia
+from nnfbctl.protocols import zero_rate
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory
 
@@ -57,7 +59,7 @@ def project_onto_box(theta, theta_dot, lower, upper):
 
 
 @component
-class AdaptiveComputedTorque:
+class AdaptiveComputedTorque(FilteredErrorController):
     model: object
     Kp: jnp.ndarray
     Kv: jnp.ndarray
@@ -103,7 +105,7 @@ class AdaptiveComputedTorque:
         err = filtered_errors(meas, ref, self.Lam)
         qddot_command = ref.qd_ddot + mv(self.Kv, err.edot) + mv(self.Kp, err.e)
         tau = self.estimated_model(z).inverse_dynamics(meas.q, meas.qdot, qddot_command)
-        return tau, None, estimate_signals(self.names, z)
+        return tau, zero_rate(z), estimate_signals(self.names, z)
 
     def adapt(self, t, meas, ref, z, qddot):
         err = filtered_errors(meas, ref, self.Lam)

@@ -18,6 +18,7 @@ regressor for the persistence-of-excitation level.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import (
+    FilteredErrorController,
     adaptation_gain,
     estimate_signals,
     filtered_errors,
@@ -29,7 +30,7 @@ from nnfbctl.registry import factory
 
 
 @component
-class AdaptiveLIP:
+class AdaptiveLIP(FilteredErrorController):
     model: object
     Kv: jnp.ndarray
     Lam: jnp.ndarray

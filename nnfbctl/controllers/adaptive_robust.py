@@ -9,7 +9,7 @@ boundary-layer term of :mod:`robust` for a bounded remainder (unmodelled frictio
 import jax.numpy as jnp
 
 from nnfbctl.controllers.adaptive_lip import AdaptiveLIP
-from nnfbctl.controllers.base import filtered_errors
+from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.robust import BoundingFunction, boundary_layer_term
 from nnfbctl.errors import require_positive
 from nnfbctl.pytree import component
@@ -17,7 +17,7 @@ from nnfbctl.registry import factory
 
 
 @component
-class AdaptiveRobust:
+class AdaptiveRobust(FilteredErrorController):
     adaptive: AdaptiveLIP
     bound: BoundingFunction
     eps: jnp.ndarray

@@ -4,16 +4,8 @@
 signals ``zeta1 = qd'' + Lam edot``, ``zeta2 = qd' + Lam e`` with which the function every
 controller of the sources estimates reads ``f = M zeta1 + Vm zeta2 + G + F`` (002 eq. 21).
 
-A controller is a pytree with ``Lam`` (every tracking controller defines its filtered error),
-``initial_state()`` returning its ODE state (adaptive weights, estimates; an empty array when it
-has none) and ``control(t, meas, ref, z) -> (tau, zdot, signals)`` where ``signals`` maps names of
-the controller's own quantities (weight norms, ``<name>_hat`` estimates) to arrays. Optional:
-
-* ``uses_acceleration = True`` and ``adapt(t, meas, ref, z, qddot) -> zdot`` for laws that need
-  the joint acceleration (Craig's adaptive computed torque, the modeling-error law);
-* ``diagnostics(plant, t, meas, ref, z) -> signals`` for quantities that need the truth
-  (Lyapunov function, parameter error), logged but never fed back;
-* ``report(plant, reference, t_final) -> dict`` for numbers stored in ``metrics.json``.
+The contract every controller implements is :class:`nnfbctl.protocols.Controller`; the laws
+on the filtered error derive from :class:`FilteredErrorController`, which logs ``e`` and ``r``.
 """
 
 from typing import NamedTuple
@@ -23,6 +15,7 @@ import numpy as np
 
 from nnfbctl.errors import ConfigError, gain_matrix
 from nnfbctl.linalg import mv
+from nnfbctl.protocols import Controller
 
 NO_STATE = jnp.zeros(0)
 
@@ -39,6 +32,15 @@ def tracking_errors(meas, ref, Lam):
     e = ref.qd - meas.q
     edot = ref.qd_dot - meas.qdot
     return e, edot, edot + mv(Lam, e)
+
+
+class FilteredErrorController(Controller):
+    """A law on the filtered error ``r = edot + Lam e`` (002 eq. 3): holds ``Lam`` and logs
+    ``e`` and ``r`` as its tracking signals."""
+
+    def tracking_signals(self, meas, ref):
+        e, _, r = tracking_errors(meas, ref, self.Lam)
+        return {"e": e, "r": r}
 
 
 def filtered_errors(meas, ref, Lam):

@@ -10,16 +10,15 @@ stays bounded but does not vanish.
 
 import jax.numpy as jnp
 
-from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, tracking_errors
 from nnfbctl.errors import ConfigError
 from nnfbctl.linalg import mv
-from nnfbctl.plants.twolink import MASSES
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory
 
 
 @component
-class ComputedTorque:
+class ComputedTorque(FilteredErrorController):
     model: object
     Kp: jnp.ndarray
     Kv: jnp.ndarray
@@ -36,11 +35,12 @@ class ComputedTorque:
     @classmethod
     def approximate(cls, plant, Kp, Kv, Lam, m1_hat=0.85, m2_hat=2.2):
         """``ct_approx``: the plant's structure with estimated masses."""
-        if set(MASSES) - set(plant.model.parameter_names()):
-            raise ConfigError("m1_hat", "ct_approx estimates the masses m1, m2 of the two-link "
+        masses = plant.model.mass_parameters
+        if masses != ("m1", "m2"):
+            raise ConfigError("m1_hat", "ct_approx estimates the link masses m1, m2 of a two-link "
                               f"arm; this plant's parameters are {plant.model.parameter_names()}"
                               " (use controller=robust with nominal: {...} for another plant)")
-        model = plant.model.with_masses(jnp.asarray(m1_hat, float), jnp.asarray(m2_hat, float))
+        model = plant.model.with_parameters(masses, (m1_hat, m2_hat))
         return cls(model, Kp, Kv, Lam, log_masses=True)
 
     def initial_state(self):
@@ -52,5 +52,7 @@ class ComputedTorque:
         tau = self.model.inverse_dynamics(meas.q, meas.qdot, qddot_command)
         signals = {}
         if self.log_masses:
-            signals = {f"{name}_hat": getattr(self.model, name) for name in MASSES}
+            names = self.model.mass_parameters
+            signals = {f"{name}_hat": value for name, value in
+                       zip(names, self.model.parameter_values(names))}
         return tau, NO_STATE, signals

@@ -8,14 +8,14 @@ the known function is ``f = M zeta1 + Vm zeta2 + G + F`` (002 eq. 21), so
 
 import jax.numpy as jnp
 
-from nnfbctl.controllers.base import NO_STATE, filtered_errors
+from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, filtered_errors
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 
 
 @component
-class FeedbackLinearization:
+class FeedbackLinearization(FilteredErrorController):
     model: object
     Kv: jnp.ndarray
     Lam: jnp.ndarray

@@ -18,7 +18,7 @@ features. The weights are part of the closed-loop ODE state.
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.controllers.base import tracking_errors
+from nnfbctl.controllers.base import FilteredErrorController, tracking_errors
 from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
@@ -31,7 +31,7 @@ def nn_input(e, edot, ref):
 
 
 @component
-class LewisNN:
+class LewisNN(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
     F: float

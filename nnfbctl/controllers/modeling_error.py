@@ -24,9 +24,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.controllers.base import estimate_signals, filtered_errors, parameter_vector
+from nnfbctl.controllers.base import (
+    FilteredErrorController,
+    estimate_signals,
+    filtered_errors,
+    parameter_vector,
+)
 from nnfbctl.errors import require_nonnegative, require_positive
 from nnfbctl.linalg import mv
+from nnfbctl.protocols import zero_rate
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 
@@ -71,7 +77,7 @@ def gain_condition(model, Kp, Kv, max_qd_dot):
 
 
 @component
-class ModelingError:
+class ModelingError(FilteredErrorController):
     model: object
     Kp: jnp.ndarray
     Kv: jnp.ndarray
@@ -109,7 +115,7 @@ class ModelingError:
         H_T = self.regressor(meas, ref)
         tau = self.feedback(err) + self.model.known_terms(meas.q, meas.qdot, ref.qd_ddot,
                                                           meas.qdot) + mv(H_T, z)
-        return tau, None, {**estimate_signals(self.names, z), "regressor": H_T}
+        return tau, zero_rate(z), {**estimate_signals(self.names, z), "regressor": H_T}
 
     def adapt(self, t, meas, ref, z, qddot):
         err = filtered_errors(meas, ref, self.Lam)

@@ -7,7 +7,7 @@ adaptive controllers are compared against. The integral of ``e`` is the controll
 
 import jax.numpy as jnp
 
-from nnfbctl.controllers.base import NO_STATE, tracking_errors
+from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, tracking_errors
 from nnfbctl.errors import gain_matrix
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
@@ -15,7 +15,7 @@ from nnfbctl.registry import factory
 
 
 @component
-class PD:
+class PD(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
     Ki: jnp.ndarray

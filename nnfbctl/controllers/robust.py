@@ -12,7 +12,12 @@ size about ``eps``.
 
 import jax.numpy as jnp
 
-from nnfbctl.controllers.base import NO_STATE, filtered_errors, nominal_model
+from nnfbctl.controllers.base import (
+    NO_STATE,
+    FilteredErrorController,
+    filtered_errors,
+    nominal_model,
+)
 from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
@@ -47,7 +52,7 @@ def boundary_layer_term(r, F, eps):
 
 
 @component
-class Robust:
+class Robust(FilteredErrorController):
     model: object
     Kv: jnp.ndarray
     Lam: jnp.ndarray

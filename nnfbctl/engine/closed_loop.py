@@ -4,22 +4,18 @@
 import jax
 import jax.numpy as jnp
 
-from nnfbctl.controllers.base import tracking_errors
-
 
 def initial_state(plant, controller):
     return plant.initial_state(), controller.initial_state()
 
 
 def right_hand_side(plant, controller, reference):
-    uses_acceleration = getattr(controller, "uses_acceleration", False)
-
     def rhs(t, state):
         x, z = state
         meas, ref = plant.measure(t, x), reference(t)
-        tau, z_dot, _ = controller.control(t, meas, ref, z)
-        x_dot = plant.dynamics(t, x, tau)
-        if uses_acceleration:
+        u, z_dot, _ = controller.control(t, meas, ref, z)
+        x_dot = plant.dynamics(t, x, u)
+        if controller.uses_acceleration:
             z_dot = controller.adapt(t, meas, ref, z, plant.acceleration(x_dot))
         return x_dot, z_dot
 
@@ -27,16 +23,17 @@ def right_hand_side(plant, controller, reference):
 
 
 def sample_signals(plant, controller, reference, t, state):
-    """Signals logged at time ``t``: errors from the true state, ``tau`` as the controller
-    computed it from its (possibly noisy) measurement, and the controller's own signals."""
+    """Signals logged at time ``t``, by the names the components declare: the plant's true
+    outputs, the reference, the controller's tracking signals from the true outputs, the input
+    as the controller computed it from its (possibly noisy) measurement, the controller's own
+    signals and its diagnostics."""
     x, z = state
     ref = reference(t)
-    tau, _, own = controller.control(t, plant.measure(t, x), ref, z)
+    u, _, own = controller.control(t, plant.measure(t, x), ref, z)
     true = plant.true_measurement(x)
-    e, _, r = tracking_errors(true, ref, controller.Lam)
-    if hasattr(controller, "diagnostics"):
-        own = {**own, **controller.diagnostics(plant, t, true, ref, z)}
-    return {"q": true.q, "qdot": true.qdot, "qd": ref.qd, "e": e, "r": r, "tau": tau, **own}
+    return {**plant.logged_outputs(x), **reference.logged(ref),
+            **controller.tracking_signals(true, ref), plant.input_name: u, **own,
+            **controller.diagnostics(plant, t, true, ref, z)}
 
 
 def is_healthy(state, bound):

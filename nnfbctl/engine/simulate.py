@@ -81,8 +81,7 @@ def _segment(components, carry, dt, bound, *, blocks, every, method, batch=None)
         plant, controller, reference = components
         rhs = closed_loop.right_hand_side(plant, controller, reference)
         x, z = step(rhs, t, y, dt)
-        after_step = getattr(controller, "after_step", None)
-        return x, z if after_step is None else after_step(z)
+        return x, controller.after_step(z)
 
     def signals(components, t, y):
         return closed_loop.sample_signals(*components, t, y)

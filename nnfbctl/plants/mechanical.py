@@ -13,6 +13,7 @@ import jax.numpy as jnp
 from nnfbctl.errors import ConfigError, require_nonnegative
 from nnfbctl.linalg import mv
 from nnfbctl.noise import held_normal, held_uniform, key_from_seed
+from nnfbctl.protocols import Plant
 from nnfbctl.pytree import component, replace, static
 from nnfbctl.types import Measurement
 
@@ -37,8 +38,16 @@ class RigidBodyModel:
     A model also offers ``regressor(q, qdot, zeta1, zeta2, friction)`` and
     ``known_terms(q, qdot, zeta1, zeta2)`` with ``Y theta + known = M zeta1 + Vm zeta2 + G + F``
     for the parameters ``parameter_names(friction)``, whose true values are
-    ``parameter_vector(friction)``.
+    ``parameter_vector(friction)``. ``payload_parameter`` names the mass that a payload adds to
+    (``None``: no payload), ``mass_parameters`` the link masses.
     """
+
+    payload_parameter = None
+    mass_parameters = ()
+
+    def joint_positions(self, q):
+        """Points of the mechanism in the plane for drawing it, or ``None``."""
+        return None
 
     def forward_dynamics(self, q, qdot, tau):
         """``qddot = M^{-1} (tau - Vm qdot - G - F)``."""
@@ -59,6 +68,9 @@ class RigidBodyModel:
 
     def known_terms(self, q, qdot, zeta1, zeta2):
         return jnp.zeros_like(q)
+
+    def parameter_values(self, names):
+        return [getattr(self, name) for name in names]
 
     def with_parameters(self, names, values):
         """A copy with the named parameters replaced (an estimated, nominal model)."""
@@ -110,7 +122,7 @@ class Disturbance:
 
 
 @component
-class MechanicalPlant:
+class MechanicalPlant(Plant):
     """State ``x = [q, qdot]``; input ``tau``. At ``payload_time`` the last link's mass grows by
     ``payload_mass`` (004, "sudden load change"). Measurements carry seeded Gaussian noise of
     standard deviation ``noise_q`` and ``noise_qdot``, held over ``noise_period``."""
@@ -143,7 +155,7 @@ class MechanicalPlant:
         if disturbance not in DISTURBANCES:
             raise ConfigError("disturbance",
                               f"must be one of {list(DISTURBANCES)}, got {disturbance!r}")
-        if payload_mass and not hasattr(model, "payload_parameter"):
+        if payload_mass and model.payload_parameter is None:
             raise ConfigError("payload_mass", "this plant has no payload")
         dist = Disturbance(joint_vector(disturbance_amplitude, n),
                            joint_vector(disturbance_frequency, n), key_from_seed(seed + 1),
@@ -182,6 +194,11 @@ class MechanicalPlant:
         q, qdot = self.split(x)
         qddot = self.model_at(t).forward_dynamics(q, qdot, tau - self.disturbance(t))
         return jnp.concatenate([qdot, qddot])
+
+    provides_acceleration = True
+
+    def drawing(self, q):
+        return self.model.joint_positions(q)
 
     def acceleration(self, x_dot):
         return x_dot[self.n_joints:]

@@ -36,6 +36,7 @@ class TwoLinkModel(RigidBodyModel):
     n_joints: int = static(2)
 
     payload_parameter = "m2"
+    mass_parameters = MASSES
 
     @classmethod
     def create(cls, m1=0.8, m2=2.3, a1=1.0, a2=1.0, g=9.8, fv=0.0, fc=0.0):
@@ -78,9 +79,6 @@ class TwoLinkModel(RigidBodyModel):
     @property
     def masses(self):
         return jnp.stack([self.m1, self.m2])
-
-    def with_masses(self, m1, m2):
-        return self.with_parameters(MASSES, (m1, m2))
 
     def mass_regressor(self, q, qdot, zeta1, zeta2):
         """``Y`` with ``Y [m1, m2] = M zeta1 + Vm zeta2 + G`` (CATALOG 3.2; 004, Slotine & Li)."""

@@ -56,7 +56,7 @@ def write_recording(path, traj, plant, config_yaml, recording_id):
                   rrb.TimeSeriesView(origin="/tau", name="torques")]
         if learning:
             views.append(rrb.TimeSeriesView(origin="/learning", name="learning signals"))
-        if hasattr(plant.model, "joint_positions"):
+        if plant.drawing(traj["q"][0]) is not None:
             _send_arm(rec, rr, times, traj, plant)
             views.append(rrb.Spatial2DView(origin="/arm", name="arm"))
         rec.log("/config", rr.TextDocument(f"```yaml\n{config_yaml}```",
@@ -70,7 +70,7 @@ def write_recording(path, traj, plant, config_yaml, recording_id):
 def _send_arm(rec, rr, times, traj, plant):
     import jax
 
-    points = np.asarray(jax.vmap(plant.model.joint_positions)(traj["q"]))  # (T, links + 1, 2)
+    points = np.asarray(jax.vmap(plant.drawing)(traj["q"]))  # (T, links + 1, 2)
     rec.send_columns("/arm/links", indexes=times,
                      columns=rr.LineStrips2D.columns(strips=list(points)))
     flat = points.reshape(-1, 2)

@@ -7,6 +7,7 @@ ends, so the profile joins the rests before and after it smoothly.
 
 import jax.numpy as jnp
 
+from nnfbctl.protocols import Reference
 from nnfbctl.pytree import component
 from nnfbctl.references.sinusoid import joint_array
 from nnfbctl.registry import factory
@@ -14,7 +15,7 @@ from nnfbctl.types import ReferenceSample
 
 
 @component
-class MinimumJerk:
+class MinimumJerk(Reference):
     start: jnp.ndarray
     goal: jnp.ndarray
     t_start: jnp.ndarray

@@ -2,6 +2,7 @@
 
 import jax.numpy as jnp
 
+from nnfbctl.protocols import Reference
 from nnfbctl.pytree import component
 from nnfbctl.references.sinusoid import joint_array
 from nnfbctl.registry import factory
@@ -9,7 +10,7 @@ from nnfbctl.types import ReferenceSample
 
 
 @component
-class SetPoint:
+class SetPoint(Reference):
     value: jnp.ndarray
 
     @factory("reference")

@@ -8,6 +8,7 @@ import math
 
 import jax.numpy as jnp
 
+from nnfbctl.protocols import Reference
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 from nnfbctl.types import ReferenceSample
@@ -26,7 +27,7 @@ def joint_array(value, n):
 
 
 @component
-class Sinusoid:
+class Sinusoid(Reference):
     amplitude: jnp.ndarray
     frequency: jnp.ndarray
     phase: jnp.ndarray

@@ -1,0 +1,141 @@
+"""The contracts between the engine and the components: plant, controller, reference.
+
+Every component is a frozen dataclass registered as a pytree (:func:`nnfbctl.pytree.component`)
+that subclasses one of these bases. The engine calls only the methods declared here; every
+optional hook has a default, so the engine never probes for an attribute. A new family adds a
+module implementing a base (and its YAML file); the conformance tests check it with every other
+component.
+
+Signals: what a run logs is declared by the components, not fixed by the engine. A plant names
+its outputs (``q``, ``qdot`` of a mechanical plant, ``i`` of an electric drive), its input
+(``tau``) and its states; the reference names what it logs (``qd``); the controller names its
+tracking signals (``e`` and, for the filtered-error laws, ``r``) and its own signals (weight
+norms, estimates). Parquet columns, metrics and the Rerun recording follow these names.
+"""
+
+from abc import ABC, abstractmethod
+from typing import Any, ClassVar
+
+import jax
+import jax.numpy as jnp
+
+State = Any  # a pytree of arrays
+Signals = dict[str, jax.Array]
+
+
+class Plant(ABC):
+    """``x' = dynamics(t, x, u)``; the controller sees ``measure(t, x)``.
+
+    ``outputs`` are the fields of the measurement (a named pytree); ``input_name`` names ``u``
+    (one entry per input, ``n_inputs`` of them, possibly fewer than the degrees of freedom,
+    with :attr:`input_map` ``B`` mapping them onto the generalized forces). ``n_joints`` is the
+    number of tracked coordinates (the length of ``qd``)."""
+
+    outputs: ClassVar[tuple[str, ...]] = ("q", "qdot")
+    input_name: ClassVar[str] = "tau"
+    position_output: ClassVar[str] = "q"  # the output a reference's ``qd`` is compared with
+    provides_acceleration: ClassVar[bool] = False
+
+    @property
+    @abstractmethod
+    def n_joints(self) -> int: ...
+
+    @property
+    def n_inputs(self) -> int:
+        return self.n_joints
+
+    @property
+    @abstractmethod
+    def state_names(self) -> tuple[str, ...]: ...
+
+    @abstractmethod
+    def initial_state(self) -> jax.Array: ...
+
+    @abstractmethod
+    def dynamics(self, t, x, u) -> jax.Array: ...
+
+    @abstractmethod
+    def measure(self, t, x):
+        """What the controller sees at ``t`` (noisy where the plant says so)."""
+
+    @abstractmethod
+    def true_measurement(self, x):
+        """The outputs without sensor noise (for logging and metrics)."""
+
+    def acceleration(self, x_dot) -> jax.Array:
+        """``qddot`` from the state derivative, for laws that adapt on the acceleration
+        (only when :attr:`provides_acceleration`)."""
+        raise NotImplementedError(f"{type(self).__name__} does not provide the acceleration")
+
+    def logged_outputs(self, x) -> Signals:
+        """The true outputs by name (``{"q": ..., "qdot": ...}``), logged every sample."""
+        return dict(self.true_measurement(x)._asdict())
+
+    def drawing(self, q):
+        """Points to draw the mechanism at ``q`` (shape ``(points, 2)``), or ``None``."""
+        return None
+
+
+class Reference(ABC):
+    """The desired trajectory: ``reference(t)`` is a :class:`~nnfbctl.types.ReferenceSample`
+    (``qd``, ``qd_dot``, ``qd_ddot``, analytic)."""
+
+    @property
+    @abstractmethod
+    def n_joints(self) -> int: ...
+
+    @abstractmethod
+    def __call__(self, t): ...
+
+    def logged(self, sample) -> Signals:
+        return {"qd": sample.qd}
+
+
+class Controller(ABC):
+    """``u, z_dot, signals = control(t, meas, ref, z)``.
+
+    ``z`` is the controller's state (adaptive weights, estimates, integrators; an empty array
+    when it has none) and ``z_dot`` always has its structure. A law that adapts on the joint
+    acceleration sets ``uses_acceleration`` and implements :meth:`adapt`, whose rate replaces
+    the one ``control`` returns. ``needs`` names the plant outputs the law reads; a plant that
+    does not measure one of them is refused when the run is built."""
+
+    needs: ClassVar[tuple[str, ...]] = ("q", "qdot")
+    uses_acceleration: ClassVar[bool] = False
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.uses_acceleration and cls.adapt is Controller.adapt:
+            raise TypeError(f"{cls.__name__} uses the acceleration but defines no adapt()")
+
+    @abstractmethod
+    def initial_state(self) -> State: ...
+
+    @abstractmethod
+    def control(self, t, meas, ref, z) -> tuple[jax.Array, State, Signals]: ...
+
+    def adapt(self, t, meas, ref, z, qddot) -> State:
+        raise NotImplementedError
+
+    def after_step(self, z) -> State:
+        """A map applied to the state once per integrator step (never inside stages), e.g. a
+        projection onto a box."""
+        return z
+
+    def tracking_signals(self, meas, ref) -> Signals:
+        """Tracking signals logged and summarized in the metrics: at least ``e = qd - q``."""
+        return {"e": ref.qd - meas.q}
+
+    def diagnostics(self, plant, t, meas, ref, z) -> Signals:
+        """Quantities that need the true plant (Lyapunov function, parameter error): logged,
+        never fed back."""
+        return {}
+
+    def report(self, plant, reference, t_final) -> dict:
+        """Numbers for ``metrics.json`` computed once per run (e.g. a gain condition)."""
+        return {}
+
+
+def zero_rate(z) -> State:
+    """The state rate of a law whose rate comes from :meth:`Controller.adapt`."""
+    return jax.tree_util.tree_map(jnp.zeros_like, z)
