@@ -1,7 +1,8 @@
-# nnfb: one closed-loop experiment. Groups: plant, controller, reference, gains, sim, record,
+# nnfb: one closed-loop experiment. Groups: plant, world, controller, reference, gains, sim, record,
 # experiment (a file of experiments/, applied last).
 defaults:
   - plant: twolink
+  - world: default
   - controller: nn
   - reference: lewis
   - gains: lewis

@@ -45,6 +45,20 @@ class Plant(ABC):
         return self.n_joints
 
     @property
+    def payload_parameter(self) -> str | None:
+        """The parameter a payload adds to (``world.payload_mass``), or ``None``."""
+        return None
+
+    @property
+    def measured_outputs(self) -> tuple[str, ...]:
+        """The outputs the controller sees (``world.measured``)."""
+        return self.world.measured_outputs(self.outputs)
+
+    @abstractmethod
+    def with_world(self, world) -> "Plant":
+        """This plant in ``world`` (:class:`~nnfbctl.plants.world.World`, bound to it)."""
+
+    @property
     @abstractmethod
     def state_names(self) -> tuple[str, ...]: ...
 

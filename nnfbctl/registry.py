@@ -23,6 +23,7 @@ COMPONENT_PACKAGES = {
     "plant": "nnfbctl.plants",
     "controller": "nnfbctl.controllers",
     "reference": "nnfbctl.references",
+    "world": "nnfbctl.plants",
 }
 
 

@@ -85,7 +85,7 @@ def preload(module):
 
 def run_experiment(cfg, out_dir, choices=None):
     job = job_config(cfg)
-    setup = build(job)
+    setup = build(job, choices)
     if "rerun" in setup.record["sinks"]:
         preload("rerun")
     traj = run_simulation(setup)

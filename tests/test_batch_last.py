@@ -11,6 +11,7 @@ from nnfbctl.controllers.lewis_nn import LewisNN
 from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.noise import held_normal, key_from_seed
 from nnfbctl.plants.twolink import TwoLinkArm
+from nnfbctl.plants.world import in_world
 from nnfbctl.references.sinusoid import Sinusoid
 
 MEMBERS = 5
@@ -60,8 +61,8 @@ def test_vmap_last_checks_axes_against_arguments():
 
 
 def test_batched_noisy_members_equal_single_runs():
-    plants = [TwoLinkArm.create(noise_q=1e-3, disturbance="noise",
-                                disturbance_amplitude=(0.5, 0.5), seed=seed)
+    plants = [in_world(TwoLinkArm.create(), noise={"q": 1e-3}, disturbance="noise",
+                       disturbance_amplitude=(0.5, 0.5), seed=seed)
               for seed in (1, 2, 3)]
     controllers = [LewisNN.create(kv * jnp.eye(2), 5 * jnp.eye(2)) for kv in (10., 20., 30.)]
     reference = Sinusoid.lewis()

@@ -9,6 +9,7 @@ from nnfbctl import simulate
 from nnfbctl.controllers.base import NO_STATE
 from nnfbctl.errors import ConfigError
 from nnfbctl.plants.twolink import TwoLinkArm, TwoLinkModel
+from nnfbctl.plants.world import in_world
 from nnfbctl.protocols import Controller
 from nnfbctl.pytree import component
 from nnfbctl.references.setpoint import SetPoint
@@ -91,25 +92,25 @@ def test_friction_dissipates_energy():
 
 
 def test_payload_changes_the_mass_at_its_time():
-    plant = TwoLinkArm.create(payload_mass=1.5, payload_time=2.0)
+    plant = in_world(TwoLinkArm.create(), payload_mass=1.5, payload_time=2.0)
     assert float(plant.model_at(1.999).m2) == pytest.approx(2.3)
     assert float(plant.model_at(2.0).m2) == pytest.approx(3.8)
 
 
 def test_measurement_noise_is_seeded_and_held():
-    plant = TwoLinkArm.create(noise_q=0.01, noise_period=0.01, seed=3)
+    plant = in_world(TwoLinkArm.create(), noise={"q": 0.01}, noise_period=0.01, seed=3)
     x = jnp.zeros(4)
     a, b = plant.measure(0.011, x), plant.measure(0.019, x)
     np.testing.assert_array_equal(a.q, b.q)
     assert np.std(np.asarray([plant.measure(t, x).q for t in np.arange(0, 10, 0.01)])) == (
         pytest.approx(0.01, rel=0.15))
-    other = TwoLinkArm.create(noise_q=0.01, noise_period=0.01, seed=4)
+    other = in_world(TwoLinkArm.create(), noise={"q": 0.01}, noise_period=0.01, seed=4)
     assert not np.allclose(other.measure(0.011, x).q, a.q)
 
 
 def test_bounded_noise_disturbance_stays_in_its_bound():
-    plant = TwoLinkArm.create(disturbance="noise", disturbance_amplitude=(2.0, 1.0))
-    samples = np.asarray([plant.disturbance(t) for t in np.linspace(0, 5, 500)])
+    plant = in_world(TwoLinkArm.create(), disturbance="noise", disturbance_amplitude=(2.0, 1.0))
+    samples = np.asarray([plant.world.disturbance(t) for t in np.linspace(0, 5, 500)])
     assert np.all(np.abs(samples) <= [2.0, 1.0]) and samples.std() > 0.3
 
 

@@ -8,9 +8,3 @@ k3: 1.0                      # cubic stiffness
 eps_friction: 0.05
 y0: 0.0
 ydot0: 0.0
-disturbance: none
-disturbance_amplitude: 0.0
-disturbance_frequency: 1.0
-noise_y: 0.0
-noise_ydot: 0.0
-seed: ${sim.seed}

@@ -165,21 +165,41 @@ def config_text(job):
 _shared_components = {}
 
 
-def shared_component(params, group, **context):
-    """:func:`build_component` for a component that needs nothing but plain values, built once
-    per distinct config: the members of a sweep share their unchanged plant and reference
-    (components are immutable)."""
-    key = (group, repr(params), repr(context))
+def shared(key, make):
+    """``make()`` once per distinct ``key`` (a repr of plain values): the members of a sweep
+    share their unchanged plant and reference (components are immutable)."""
     if key not in _shared_components:
         if len(_shared_components) >= 256:
             _shared_components.clear()
-        _shared_components[key] = build_component(params, group, **context)
+        _shared_components[key] = make()
     return _shared_components[key]
 
 
-def build(cfg):
+def build_plant(plant_params, world_params):
+    """The plant in its world, the world's values checked against the plant."""
+    plant = build_component(plant_params, "plant")
+    world = build_component(world_params, "world")
+    return plant.with_world(world.bind(plant))
+
+
+def check_compatible(plant, controller, choices):
+    """Refuse a controller that reads an output the plant does not measure, or the
+    acceleration of a plant that does not provide it."""
+    name = choices.get("controller") or type(controller).__name__
+    missing = [o for o in controller.needs if o not in plant.measured_outputs]
+    if missing:
+        raise ConfigError("controller", f"{name} needs the measured output(s) "
+                          f"{', '.join(missing)}, which this plant does not measure (measured: "
+                          f"{', '.join(plant.measured_outputs)}; see world.measured)")
+    if controller.uses_acceleration and not plant.provides_acceleration:
+        raise ConfigError("controller", f"{name} adapts on the joint acceleration, which this "
+                          "plant does not provide")
+
+
+def build(cfg, choices=None):
     """Check the whole config and build the components of one run. ``cfg`` is the composed
-    config or its :func:`job_config`."""
+    config or its :func:`job_config`; ``choices`` (the config-group options) name components in
+    messages."""
     job = cfg if isinstance(cfg, dict) else job_config(cfg)
     for key in job:
         if key not in JOB_KEYS:
@@ -188,9 +208,12 @@ def build(cfg):
     sim, record = job["sim"], job["record"]
     check_sim(sim)
     check_record(record, sim["t_final"])
-    plant = shared_component(job["plant"], "plant")
+    plant = shared(("plant", repr(job["plant"]), repr(job["world"])),
+                   lambda: build_plant(job["plant"], job["world"]))
     n = plant.n_joints
     gains = build_gains(job["gains"], n)
-    reference = shared_component(job["reference"], "reference", n_joints=n)
+    reference = shared(("reference", repr(job["reference"]), n),
+                       lambda: build_component(job["reference"], "reference", n_joints=n))
     controller = build_component(job["controller"], "controller", plant=plant, **gains)
+    check_compatible(plant, controller, choices or {})
     return Setup(plant, controller, reference, dict(sim), dict(record))

@@ -10,11 +10,11 @@ Controllers build a *nominal* model with their own parameters, never use the pla
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_nonnegative
+from nnfbctl.errors import ConfigError
 from nnfbctl.linalg import mv
-from nnfbctl.noise import held_normal, held_uniform, key_from_seed
+from nnfbctl.plants.world import World
 from nnfbctl.protocols import Plant
-from nnfbctl.pytree import component, replace, static
+from nnfbctl.pytree import component, replace
 from nnfbctl.types import Measurement
 
 
@@ -99,76 +99,38 @@ class UnitInertiaModel(RigidBodyModel):
         return zeta1
 
 
-DISTURBANCES = ("none", "sine", "noise")
-
-
-@component
-class Disturbance:
-    """Bounded disturbance torque ``tau_d(t)``: none, ``amplitude sin(frequency t)``, or seeded
-    uniform noise in ``[-amplitude, amplitude]`` held over ``period``."""
-
-    amplitude: jnp.ndarray
-    frequency: jnp.ndarray
-    key: jnp.ndarray
-    period: float
-    kind: str = static("none")
-
-    def __call__(self, t):
-        if self.kind == "none":
-            return jnp.zeros_like(self.amplitude)
-        if self.kind == "sine":
-            return self.amplitude * jnp.sin(self.frequency * t)
-        return self.amplitude * held_uniform(self.key, t, self.period, self.amplitude.shape)
-
-
 @component
 class MechanicalPlant(Plant):
-    """State ``x = [q, qdot]``; input ``tau``. At ``payload_time`` the last link's mass grows by
-    ``payload_mass`` (004, "sudden load change"). Measurements carry seeded Gaussian noise of
-    standard deviation ``noise_q`` and ``noise_qdot``, held over ``noise_period``."""
+    """State ``x = [q, qdot]``; input ``tau`` (one per joint); outputs ``q`` and ``qdot``. The
+    :class:`~nnfbctl.plants.world.World` adds the disturbance ``tau_d`` to the input, the
+    payload to the model's payload parameter and the sensors' noise to the measurement."""
 
     model: object
     q0: jnp.ndarray
     qdot0: jnp.ndarray
-    disturbance: Disturbance
-    payload_mass: float
-    payload_time: float
-    noise_q: float
-    noise_qdot: float
-    noise_key: jnp.ndarray
-    noise_period: float
-    has_payload: bool = static(False)
-    has_noise: bool = static(False)
+    world: World
+
+    provides_acceleration = True
 
     @classmethod
-    def create(cls, model, q0=0.0, qdot0=0.0, disturbance="none", disturbance_amplitude=0.0,
-               disturbance_frequency=1.0, disturbance_period=0.01, payload_mass=0.0,
-               payload_time=0.0, noise_q=0.0, noise_qdot=0.0, noise_period=1e-3, seed=0):
+    def create(cls, model, q0=0.0, qdot0=0.0):
         n = model.n_joints
-        for key, value in (("noise_q", noise_q), ("noise_qdot", noise_qdot),
-                           ("payload_time", payload_time)):
-            require_nonnegative(key, value)
-        for key, value in (("disturbance_period", disturbance_period),
-                           ("noise_period", noise_period)):
-            if value <= 0:
-                raise ConfigError(key, f"must be > 0, got {value}")
-        if disturbance not in DISTURBANCES:
-            raise ConfigError("disturbance",
-                              f"must be one of {list(DISTURBANCES)}, got {disturbance!r}")
-        if payload_mass and model.payload_parameter is None:
-            raise ConfigError("payload_mass", "this plant has no payload")
-        dist = Disturbance(joint_vector(disturbance_amplitude, n),
-                           joint_vector(disturbance_frequency, n), key_from_seed(seed + 1),
-                           jnp.asarray(disturbance_period, float), kind=disturbance)
-        return cls(model, joint_vector(q0, n), joint_vector(qdot0, n), dist,
-                   jnp.asarray(payload_mass, float), jnp.asarray(payload_time, float),
-                   jnp.asarray(noise_q, float), jnp.asarray(noise_qdot, float),
-                   key_from_seed(seed), jnp.asarray(noise_period, float),
-                   has_payload=payload_mass != 0.0, has_noise=noise_q > 0 or noise_qdot > 0)
+        return cls(model, joint_vector(q0, n), joint_vector(qdot0, n), World.ideal(n))
+
+    def with_world(self, world):
+        name = self.model.payload_parameter
+        if world.has_payload and getattr(self.model, name) + world.payload_mass <= 0:
+            raise ConfigError("world.payload_mass", f"would make {name} = "
+                              f"{float(getattr(self.model, name) + world.payload_mass):g} <= 0")
+        return replace(self, world=world)
 
     @property
     def n_joints(self):
         return self.model.n_joints
+
+    @property
+    def payload_parameter(self):
+        return self.model.payload_parameter
 
     @property
     def state_names(self):
@@ -180,37 +142,34 @@ class MechanicalPlant(Plant):
 
     def model_at(self, t):
         """The true model at time ``t`` (the payload is added once its time has come)."""
-        if not self.has_payload:
+        if not self.world.has_payload:
             return self.model
         name = self.model.payload_parameter
-        mass = getattr(self.model, name) + jnp.where(t >= self.payload_time, self.payload_mass, 0.0)
+        mass = getattr(self.model, name) + self.world.payload_at(t)
         return replace(self.model, **{name: mass})
 
     def split(self, x):
         n = self.n_joints
         return x[:n], x[n:]
 
-    def dynamics(self, t, x, tau):
-        q, qdot = self.split(x)
-        qddot = self.model_at(t).forward_dynamics(q, qdot, tau - self.disturbance(t))
-        return jnp.concatenate([qdot, qddot])
-
-    provides_acceleration = True
-
     def drawing(self, q):
         return self.model.joint_positions(q)
+
+    def dynamics(self, t, x, tau):
+        q, qdot = self.split(x)
+        qddot = self.model_at(t).forward_dynamics(q, qdot, tau - self.world.disturbance(t))
+        return jnp.concatenate([qdot, qddot])
 
     def acceleration(self, x_dot):
         return x_dot[self.n_joints:]
 
     def measure(self, t, x):
         q, qdot = self.split(x)
-        if self.has_noise:
-            n = self.n_joints
-            w = held_normal(self.noise_key, t, self.noise_period, (2 * n,))
-            q = q + self.noise_q * w[:n]
-            qdot = qdot + self.noise_qdot * w[n:]
-        return Measurement(q, qdot)
+        noise = self.world.sensor_noise(t, {"q": q.shape[0], "qdot": qdot.shape[0]})
+        if noise is not None:
+            q, qdot = q + noise["q"], qdot + noise["qdot"]
+        measured = self.measured_outputs
+        return Measurement(q if "q" in measured else None, qdot if "qdot" in measured else None)
 
     def true_measurement(self, x):
         return Measurement(*self.split(x))

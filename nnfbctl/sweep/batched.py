@@ -207,7 +207,7 @@ def build_member(m, base, values, metrics_only):
     job = base.member_job(values)
     m.config_yaml = config_text(job)
     m.objective = job.get("objective")
-    m.setup = build(job)
+    m.setup = build(job, m.choices)
 
 
 def simulate_group(group, chunk_size, progress=None):
