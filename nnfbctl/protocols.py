@@ -136,6 +136,12 @@ class Controller(ABC):
         projection onto a box."""
         return z
 
+    def discrete_update(self, t, meas, ref, z, z_dot, period) -> State:
+        """The state at the next sample instant of a sampled-data run
+        (``controller.sample_period``): by default the rate held over the period (forward
+        Euler), then :meth:`after_step`. A law written in discrete time replaces it."""
+        return self.after_step(jax.tree_util.tree_map(lambda zi, ri: zi + period * ri, z, z_dot))
+
     def tracking_signals(self, meas, ref) -> Signals:
         """Tracking signals logged and summarized in the metrics: at least ``e = qd - q``."""
         return {"e": ref.qd - meas.q}

@@ -16,7 +16,7 @@ log = logging.getLogger("nnfb")
 
 
 def run_simulation(setup):
-    sim, every = setup.sim, setup.record["every"]
+    sim, every, window = setup.sim, setup.record["every"], setup.record["final_window"]
     if sim["integrator"] == "dop853":
         from nnfbctl.engine.adaptive import simulate_adaptive
 
@@ -25,7 +25,8 @@ def run_simulation(setup):
                                  rtol=sim["rtol"], atol=sim["atol"])
     return simulate(setup.plant, setup.controller, setup.reference, t_final=sim["t_final"],
                     dt=sim["dt"], method=sim["integrator"], every=every, bound=sim["bound"],
-                    progress=progress_bar("simulating", sim["progress"]))
+                    progress=progress_bar("simulating", sim["progress"]), final_window=window,
+                    sampling=setup.sampling)
 
 
 def write_outputs(out_dir, traj, setup, config_yaml, choices):

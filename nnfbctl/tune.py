@@ -1,7 +1,8 @@
 """``nnfb tune``: gradient-based tuning of numeric controller parameters through the closed loop.
 
 The objective is the run's RMS tracking error over the final window plus a control-effort
-penalty, ``J = rms(e over the last final_window s) + effort * mean(tau^2)``, differentiated with
+penalty, ``J = rms(e over the last final_window s) + effort * mean(tau^2)`` (both at the
+integrator's rate, :mod:`nnfbctl.engine.statistics`), differentiated with
 ``jax.grad`` through the whole fixed-step simulation. Parameters are tuned in log space (a gain
 ``K = K0 exp(u)`` stays positive definite) with Adam; the path is printed and the tuned values
 are given as an override line to paste after ``nnfb run``.
@@ -77,15 +78,13 @@ def make_objective(setup, keys, effort):
     def objective(log_scales):
         from nnfbctl.engine.simulate import logged_signals
 
-        t, signals = logged_signals((setup.plant, controller_at(log_scales), setup.reference),
-                                    t_final=sim["t_final"], dt=sim["dt"],
-                                    method=sim["integrator"], every=record["every"],
-                                    bound=sim["bound"])
-        final = t >= t[-1] - min(record["final_window"], sim["t_final"]) - 1e-12
-        e = signals["e"]
-        tracking = jnp.sqrt(jnp.sum(jnp.where(final[:, None], e**2, 0.0)) /
-                            (jnp.sum(final) * e.shape[1]))
-        return tracking + effort * jnp.mean(signals["tau"] ** 2)
+        _, _, sums = logged_signals(
+            (setup.plant, controller_at(log_scales), setup.reference), t_final=sim["t_final"],
+            dt=sim["dt"], method=sim["integrator"], every=record["every"], bound=sim["bound"],
+            final_window=record["final_window"], sampling=setup.sampling)
+        tracking = jnp.sqrt(jnp.sum(sums["e2_final"]) /
+                            (sums["count_final"] * sums["e2_final"].size))
+        return tracking + effort * jnp.sum(sums["u2"]) / (sums["count"] * sums["u2"].size)
 
     def values(log_scales):
         return [float(np.asarray(v * np.exp(s)).ravel()[0]) for v, s in zip(base, log_scales)]

@@ -44,13 +44,20 @@ def test_parquet_has_columns_samples_and_config(single_run):
     assert json.loads(meta[b"nnfb.versions"])["jax"]
 
 
-def test_metrics_match_the_timeseries(single_run):
+def test_metrics_are_at_the_integrator_rate(single_run, tmp_path):
+    """metrics.json of a run logged every 10 steps equals the RMS over every integrator step,
+    computed here from a run logged at every step."""
     _, run, _ = single_run
+    full = nnfb("run", "sim.t_final=2", "record.every=1", "record.sinks=[parquet]",
+                "hydra.run.dir=full", cwd=tmp_path)
+    assert full.returncode == 0, full.stderr
     metrics = json.loads((run / "metrics.json").read_text())
-    table = pq.read_table(run / "timeseries.parquet")
-    e1 = table.column("e_1").to_numpy()
+    table = pq.read_table(tmp_path / "full" / "timeseries.parquet")
+    assert table.num_rows == 2001
+    e1, tau2 = table.column("e_1").to_numpy(), table.column("tau_2").to_numpy()
     assert metrics["status"] == "ok"
     assert metrics["rms_e_1"] == pytest.approx(np.sqrt(np.mean(e1**2)), rel=1e-12)
+    assert metrics["rms_tau_2"] == pytest.approx(np.sqrt(np.mean(tau2**2)), rel=1e-12)
     assert metrics["choices"]["controller"] == "nn"
     assert metrics["final_W_norm"] > 0 and metrics["simulate_seconds"] > 0
 
@@ -64,7 +71,8 @@ def test_recording_reads_back_with_entities_and_counts(single_run):
         if not chunk.is_static:
             rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
     for entity in ("/joint_1/actual", "/joint_1/desired", "/joint_2/actual", "/error/e",
-                   "/error/r", "/tau", "/learning/W_norm", "/learning/V_norm", "/arm/links"):
+                   "/error/r", "/input/tau", "/outputs/qdot", "/learning/W_norm",
+                   "/learning/V_norm", "/arm/links"):
         assert rows.get(entity) == 201, (entity, rows)
     reader = RrdReader(str(run / "recording.rrd"))
     assert reader.blueprints(), "no default blueprint"

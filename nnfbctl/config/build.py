@@ -118,6 +118,7 @@ class Setup:
     reference: object
     sim: dict
     record: dict
+    sampling: object = None  # closed_loop.Sampling of a sampled-data controller
 
 
 def check_sim(sim):
@@ -182,6 +183,29 @@ def build_plant(plant_params, world_params):
     return plant.with_world(world.bind(plant))
 
 
+def build_sampling(sample_period, delay, sim):
+    """The sampled-data plan of ``controller.sample_period`` / ``controller.sample_delay``."""
+    from nnfbctl.engine.simulate import sampling_plan
+
+    if sample_period is None:
+        if delay:
+            raise ConfigError("controller.sample_delay", "needs controller.sample_period")
+        return None
+    if isinstance(sample_period, bool) or not isinstance(sample_period, Number):
+        raise ConfigError("controller.sample_period", f"must be a number of seconds or null, "
+                          f"got {sample_period!r}")
+    require_positive("controller.sample_period", sample_period)
+    if not isinstance(delay, bool):
+        raise ConfigError("controller.sample_delay", f"must be true or false, got {delay!r}")
+    if sim["integrator"] not in ("rk4", "euler"):
+        raise ConfigError("controller.sample_period", "a sampled-data controller needs a "
+                          "fixed-step integrator (sim=rk4 or sim=euler)")
+    try:
+        return sampling_plan(sample_period, sim["dt"], delay)
+    except ValueError as err:
+        raise ConfigError("controller.sample_period", str(err).split(" ", 1)[1]) from None
+
+
 def check_compatible(plant, controller, choices):
     """Refuse a controller that reads an output the plant does not measure, or the
     acceleration of a plant that does not provide it."""
@@ -214,6 +238,9 @@ def build(cfg, choices=None):
     gains = build_gains(job["gains"], n)
     reference = shared(("reference", repr(job["reference"]), n),
                        lambda: build_component(job["reference"], "reference", n_joints=n))
-    controller = build_component(job["controller"], "controller", plant=plant, **gains)
+    controller_params = dict(job["controller"])
+    sampling = build_sampling(controller_params.pop("sample_period", None),
+                              controller_params.pop("sample_delay", False), sim)
+    controller = build_component(controller_params, "controller", plant=plant, **gains)
     check_compatible(plant, controller, choices or {})
-    return Setup(plant, controller, reference, dict(sim), dict(record))
+    return Setup(plant, controller, reference, dict(sim), dict(record), sampling)

@@ -36,10 +36,12 @@ def simulate_adaptive(plant, controller, reference, *, t_final=10.0, dt=1e-3, ev
     t = sol.t
     sample = jax.jit(jax.vmap(lambda ti, yi: closed_loop.sample_signals(
         plant, controller, reference, ti, unravel(yi))))
-    signals = jax.device_get(sample(t, sol.y.T)) if len(t) else {}
+    nested = jax.device_get(sample(t, sol.y.T)) if len(t) else None
+    signals, roles = closed_loop.flatten(nested) if nested is not None else ({}, {})
     return Trajectory(
         t=t,
         signals={k: np.asarray(v) for k, v in signals.items()},
+        roles=roles,
         status="ok" if sol.status == 0 else "diverged",
         t_diverged=None if sol.status == 0 else float(t[-1] if len(t) else 0.0),
         compile_seconds=compile_seconds,

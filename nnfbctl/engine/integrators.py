@@ -1,4 +1,8 @@
-"""Fixed-step integrators over pytree states (the sources' simulations are fixed-step)."""
+"""Fixed-step integrators over pytree states (the sources' simulations are fixed-step).
+
+With ``has_aux`` the right-hand side returns ``(derivative, aux)`` and the step returns
+``(next state, aux of the first stage)``: the closed loop's signals at the step's start, at no
+extra evaluation."""
 
 import jax
 
@@ -7,19 +11,23 @@ def _axpy(a, x, y):
     return jax.tree_util.tree_map(lambda xi, yi: yi + a * xi, x, y)
 
 
-def euler_step(f, t, y, dt):
-    return _axpy(dt, f(t, y), y)
+def euler_step(f, t, y, dt, has_aux=False):
+    k1, aux = f(t, y) if has_aux else (f(t, y), None)
+    y_next = _axpy(dt, k1, y)
+    return (y_next, aux) if has_aux else y_next
 
 
-def rk4_step(f, t, y, dt):
+def rk4_step(f, t, y, dt, has_aux=False):
     """Classical fourth-order Runge-Kutta."""
-    k1 = f(t, y)
-    k2 = f(t + dt / 2, _axpy(dt / 2, k1, y))
-    k3 = f(t + dt / 2, _axpy(dt / 2, k2, y))
-    k4 = f(t + dt, _axpy(dt, k3, y))
-    return jax.tree_util.tree_map(
+    k1, aux = f(t, y) if has_aux else (f(t, y), None)
+    g = (lambda s, v: f(s, v)[0]) if has_aux else f
+    k2 = g(t + dt / 2, _axpy(dt / 2, k1, y))
+    k3 = g(t + dt / 2, _axpy(dt / 2, k2, y))
+    k4 = g(t + dt, _axpy(dt, k3, y))
+    y_next = jax.tree_util.tree_map(
         lambda yi, a, b, c, d: yi + (dt / 6) * (a + 2 * b + 2 * c + d), y, k1, k2, k3, k4
     )
+    return (y_next, aux) if has_aux else y_next
 
 
 STEPPERS = {"rk4": rk4_step, "euler": euler_step}

@@ -20,7 +20,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.engine import closed_loop
+from nnfbctl.engine import closed_loop, statistics
 from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.engine.integrators import STEPPERS
 
@@ -29,7 +29,10 @@ MAX_SEGMENT_BLOCKS = 256
 
 @dataclass
 class Trajectory:
-    """Logged signals of one run: ``signals[name]`` has shape (samples,) or (samples, k)."""
+    """Logged signals of one run: ``signals[name]`` has shape (samples,) or (samples, k);
+    ``roles[name]`` says what each is (``output``, ``reference``, ``tracking``, ``input``,
+    ``controller``, ``diagnostic``); ``statistics`` holds the run's sums at the integrator's
+    rate (:mod:`nnfbctl.engine.statistics`; ``None`` without a fixed grid)."""
 
     t: np.ndarray
     signals: dict
@@ -38,6 +41,15 @@ class Trajectory:
     compile_seconds: float = 0.0
     simulate_seconds: float = 0.0
     info: dict = field(default_factory=dict)
+    roles: dict = field(default_factory=dict)
+    statistics: dict | None = None
+
+    def by_role(self, role):
+        return [name for name, r in self.roles.items() if r == role]
+
+    @property
+    def input_name(self):
+        return self.by_role("input")[0]
 
     @property
     def n_samples(self):
@@ -70,56 +82,77 @@ def step_count(t_final, dt, every):
     return n_steps
 
 
-def _segment(components, carry, dt, bound, *, blocks, every, method, batch=None):
-    """``blocks`` logging blocks of ``every`` steps from ``carry``. ``batch`` is ``None`` for
-    one run, else ``(axes, members)``: the batch axes of ``components`` (``None`` or ``-1``)
-    and their count; the per-trajectory pieces are then mapped with the members last, and the
-    step counter ``k`` stays one scalar shared by all."""
+def _advance(method, sampling, batch):
+    """One integrator step from grid point ``k``: ``(components, k, y, dt) -> (y_next,
+    signals at k)``, mapped over the members (last axis) of a batch."""
     step = STEPPERS[method]
 
-    def advance(components, t, y, dt):
+    def advance(components, k, y, dt):
         plant, controller, reference = components
-        rhs = closed_loop.right_hand_side(plant, controller, reference)
-        x, z = step(rhs, t, y, dt)
-        return x, controller.after_step(z)
+        if sampling is None:
+            return closed_loop.continuous_step(plant, controller, reference, step, k * dt, y, dt)
+        return closed_loop.sampled_step(plant, controller, reference, step, sampling, k, k * dt,
+                                        y, dt)
 
-    def signals(components, t, y):
-        return closed_loop.sample_signals(*components, t, y)
+    if batch is None:
+        return advance
+    axes, members = batch
+    return vmap_last(advance, (axes, None, -1, None), members)
 
+
+def _segment(components, carry, dt, bound, n_steps, window_start, *, blocks, every, method,
+             sampling=None, batch=None):
+    """``blocks`` logging blocks of ``every`` steps from ``carry``. ``batch`` is ``None`` for
+    one run, else ``(axes, members)``: the batch axes of ``components`` (``None`` or ``-1``)
+    and their count; the per-trajectory step is then mapped with the members last, and the
+    step counter ``k`` stays one scalar shared by all. Each block logs the signals at its first
+    grid point; every grid point up to ``n_steps`` goes into the run statistics."""
+    advance = _advance(method, sampling, batch)
     healthy = closed_loop.is_healthy
     if batch is not None:
-        axes, members = batch
-        advance = vmap_last(advance, (axes, None, -1, None), members)
-        signals = vmap_last(signals, (axes, None, -1), members)
-        healthy = vmap_last(healthy, (-1, None), members)
+        healthy = vmap_last(healthy, (-1, None), batch[1])
+    _, signal_shapes = jax.eval_shape(advance, components, carry[0], carry[1], dt)
+    no_signals = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), signal_shapes)
 
-    def inner(c, _):
-        k, y = c
-        return (k + 1, advance(components, k * dt, y, dt)), None
+    def inner(c, i):
+        k, y, acc, logged = c
+        y_next, at_k = advance(components, k, y, dt)
+        acc = statistics.update(acc, at_k, k, n_steps, window_start)
+        logged = jax.tree_util.tree_map(lambda a, b: jnp.where(i == 0, a, b), at_k, logged)
+        return (k + 1, y_next, acc, logged), None
 
     def block(c, _):
-        k, y, alive, k_dead = c
-        logged = signals(components, k * dt, y)
-        (k_next, y_next), _ = jax.lax.scan(inner, (k, y), None, length=every)
+        k, y, acc, alive, k_dead = c
+        (k_next, y_next, acc_next, logged), _ = jax.lax.scan(
+            inner, (k, y, acc, no_signals), jnp.arange(every))
         still_alive = alive & healthy(y_next, bound)
-        y_kept = jax.tree_util.tree_map(lambda a, b: jnp.where(still_alive, a, b), y_next, y)
+        keep = lambda new, old: jnp.where(still_alive, new, old)
+        y_kept = jax.tree_util.tree_map(keep, y_next, y)
+        acc_kept = jax.tree_util.tree_map(keep, acc_next, acc)
         k_dead = jnp.where(alive & ~still_alive, k_next, k_dead)
-        return (k_next, y_kept, still_alive, k_dead), (logged, alive)
+        logged["diagnostic"] = {**logged["diagnostic"], **statistics.logged(acc)}
+        return (k_next, y_kept, acc_kept, still_alive, k_dead), (logged, alive)
 
     return jax.lax.scan(block, carry, None, length=blocks)
 
 
-def _initial_carry(components, batch=None):
+def _initial_carry(components, method="rk4", sampling=None, batch=None):
+    """``(k, y, statistics, alive, k_dead)`` at the start of a run."""
+
     def initial(components):
         plant, controller, _ = components
-        return closed_loop.initial_state(plant, controller)
+        return closed_loop.initial_state(plant, controller, sampling)
 
     if batch is None:
         y0, flags = initial(components), ()
     else:
         axes, members = batch
         y0, flags = vmap_last(initial, (axes,), members)(components), (members,)
-    return (jnp.asarray(0, jnp.int64), y0, jnp.ones(flags, bool), jnp.full(flags, -1, jnp.int64))
+    k0 = jnp.asarray(0, jnp.int64)
+    _, shapes = jax.eval_shape(_advance(method, sampling, batch), components, k0, y0,
+                               jnp.asarray(1.0))
+    return (k0, y0, statistics.initial(shapes), jnp.ones(flags, bool),
+            jnp.full(flags, -1, jnp.int64))
 
 
 _compiled = {}
@@ -146,27 +179,43 @@ def _plan(t_final, dt, every):
     return n_steps, n_samples, n_segments, blocks
 
 
-def _run(components, *, t_final, dt, method, every, bound, batched, progress):
+def sampling_plan(sample_period, dt, delay=False):
+    """The :class:`~nnfbctl.engine.closed_loop.Sampling` of a controller run every
+    ``sample_period`` (``None``: continuous), checked to be a whole multiple of ``dt``."""
+    if sample_period is None:
+        return None
+    steps = round(sample_period / dt)
+    if steps < 1 or abs(steps * dt - sample_period) > 1e-9 * max(1.0, sample_period):
+        raise ValueError(f"controller.sample_period={sample_period} must be a whole multiple of "
+                         f"sim.dt={dt}")
+    return closed_loop.Sampling(int(steps), float(steps * dt), bool(delay))
+
+
+def _run(components, *, t_final, dt, method, every, bound, batched, progress, final_window,
+         sampling):
     """``batched`` is ``False`` for one run, else ``(axes, members)``: the pytree of batch axes
     of ``components`` and the batch size."""
     if method not in STEPPERS:
         raise ValueError(f"sim.integrator={method!r}: allowed {sorted(STEPPERS)}")
     n_steps, n_samples, n_segments, blocks = _plan(t_final, dt, every)
     batch = None if batched is False else batched
-    segment = partial(_segment, blocks=blocks, every=every, method=method, batch=batch)
-    init = partial(_initial_carry, batch=batch)
-    dt_arr, bound_arr = jnp.asarray(dt, float), jnp.asarray(bound, float)
+    segment = partial(_segment, blocks=blocks, every=every, method=method, sampling=sampling,
+                      batch=batch)
+    init = partial(_initial_carry, method=method, sampling=sampling, batch=batch)
+    scalars = (jnp.asarray(dt, float), jnp.asarray(bound, float),
+               jnp.asarray(n_steps, jnp.int64),
+               jnp.asarray(statistics.window_start(t_final, dt, final_window), jnp.int64))
     axes_key = str(batched) if batched is not False else False
-    initial, _ = _compile(("init", axes_key), init, components)
+    initial, _ = _compile(("init", axes_key, method, sampling), init, components)
     carry = initial(components)
     compiled, compile_seconds = _compile(
-        ("segment", axes_key, blocks, every, method), segment, components, carry, dt_arr,
-        bound_arr)
+        ("segment", axes_key, blocks, every, method, sampling), segment, components, carry,
+        *scalars)
     pieces, status = [], "ok"
     start = time.perf_counter()
     try:
         for i in range(n_segments):
-            carry, out = compiled(components, carry, dt_arr, bound_arr)
+            carry, out = compiled(components, carry, *scalars)
             pieces.append(jax.device_get(out))
             if progress is not None:
                 progress(i + 1, n_segments)
@@ -175,17 +224,20 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress):
     jax.block_until_ready(carry)
     simulate_seconds = time.perf_counter() - start
     members_first = (lambda a: a) if batched is False else (lambda a: np.moveaxis(a, -1, 0))
+    signals, roles = {}, {}
     if pieces:
-        signals = {name: members_first(np.concatenate([p[0][name] for p in pieces]))
-                   for name in pieces[0][0]}
+        nested = jax.tree_util.tree_map(lambda *parts: members_first(np.concatenate(parts)),
+                                        *[p[0] for p in pieces])
+        signals, roles = closed_loop.flatten(nested)
         alive = members_first(np.concatenate([p[1] for p in pieces]))
     else:
-        signals = {}
         alive = np.zeros((0,) if batched is False else (batched[1], 0), bool)
-    k_dead = np.asarray(carry[3])
+    k_dead = np.asarray(carry[4])
     k_dead = np.where((k_dead >= 0) & (k_dead <= n_steps), k_dead, -1)
     return dict(
         signals=signals,
+        roles=roles,
+        statistics=jax.device_get(carry[2]) if pieces else None,
         alive=alive,
         k_dead=k_dead,
         n_samples=n_samples,
@@ -197,7 +249,7 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress):
     )
 
 
-def _trajectory(raw, signals, alive, k_dead):
+def _trajectory(raw, signals, alive, k_dead, stats):
     n = min(raw["n_samples"], alive.shape[0])
     status = raw["status"]
     valid = n
@@ -214,15 +266,20 @@ def _trajectory(raw, signals, alive, k_dead):
         t_diverged=t_diverged,
         compile_seconds=raw["compile_seconds"],
         simulate_seconds=raw["simulate_seconds"],
+        roles=dict(raw["roles"]),
+        statistics=stats,
+        info={"dt": raw["dt"]},
     )
 
 
 def simulate(plant, controller, reference, *, t_final=10.0, dt=1e-3, method="rk4", every=10,
-             bound=1e6, progress=None):
-    """Simulate one closed-loop run; see the module docstring."""
+             bound=1e6, progress=None, final_window=5.0, sampling=None):
+    """Simulate one closed-loop run; see the module docstring. ``sampling`` (from
+    :func:`sampling_plan`) runs the controller as a sampled-data controller."""
     raw = _run((plant, controller, reference), t_final=t_final, dt=dt, method=method,
-               every=every, bound=bound, batched=False, progress=progress)
-    return _trajectory(raw, raw["signals"], raw["alive"], int(raw["k_dead"]))
+               every=every, bound=bound, batched=False, progress=progress,
+               final_window=final_window, sampling=sampling)
+    return _trajectory(raw, raw["signals"], raw["alive"], int(raw["k_dead"]), raw["statistics"])
 
 
 def stack_components(items):
@@ -248,7 +305,8 @@ def stack_components(items):
 
 
 def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, method="rk4",
-                   every=10, bound=1e6, progress=None, chunk_size=None):
+                   every=10, bound=1e6, progress=None, chunk_size=None, final_window=5.0,
+                   sampling=None):
     """Simulate several runs of one structure as vmapped calls of at most ``chunk_size``
     members (all at once by default; the chunks are made equal and the last one padded, so
     that one executable serves every chunk);
@@ -273,21 +331,28 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
             def report(done, total, first=first, size=size):
                 progress(first + size * done / total, len(members))
         raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
-                   batched=(axes, chunk), progress=report)
+                   batched=(axes, chunk), progress=report, final_window=final_window,
+                   sampling=sampling)
         for i in range(len(part)):
             signals = {k: v[i] for k, v in raw["signals"].items()}
-            out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
+            stats = None if raw["statistics"] is None else statistics.member(raw["statistics"], i)
+            out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i]), stats))
         if raw["status"] == "interrupted":
             break
     return out
 
 
-def logged_signals(components, *, t_final, dt, method="rk4", every=10, bound=1e6):
-    """The logged signals of one run as a pure, differentiable function of its components
-    (one scan over the whole run; for gradients through the closed loop)."""
+def logged_signals(components, *, t_final, dt, method="rk4", every=10, bound=1e6,
+                   final_window=5.0, sampling=None):
+    """The logged signals (by name) and the run statistics of one run as a pure,
+    differentiable function of its components (one scan over the whole run; for gradients
+    through the closed loop)."""
     n_steps = step_count(t_final, dt, every)
     blocks = n_steps // every + 1
-    _, (signals, _) = _segment(components, _initial_carry(components), jnp.asarray(dt, float),
-                               jnp.asarray(bound, float), blocks=blocks, every=every,
-                               method=method)
-    return jnp.arange(blocks) * every * dt, signals
+    carry = _initial_carry(components, method, sampling)
+    scalars = (jnp.asarray(dt, float), jnp.asarray(bound, float), jnp.asarray(n_steps),
+               jnp.asarray(statistics.window_start(t_final, dt, final_window)))
+    (_, _, stats, _, _), (nested, _) = _segment(components, carry, *scalars, blocks=blocks,
+                                                every=every, method=method, sampling=sampling)
+    signals, _ = closed_loop.flatten(nested)
+    return jnp.arange(blocks) * every * dt, signals, stats

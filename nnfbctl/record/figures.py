@@ -2,13 +2,13 @@
 and actual joint angles, tracking errors, torques, and the learning signals: weight norms,
 parameter estimates, PE level, Lyapunov function)."""
 
+import json
 from pathlib import Path
 
 import numpy as np
 
-from nnfbctl.record.rerun_recording import BASE_SIGNALS
-
 LOG_SCALE = ("lyapunov", "pe_level", "param_error_norm")
+TRACKING_ROLES = ("output", "reference", "tracking", "input")
 
 
 def _joint_columns(table, prefix):
@@ -29,7 +29,9 @@ def plot_run(run, out=None):
     t = table.column("t").to_numpy()
     col = lambda name: table.column(name).to_numpy()
     joints = _joint_columns(table, "q")
-    base = {f"{s}_{i + 1}" for s in BASE_SIGNALS for i in range(len(joints))} | {"t"}
+    roles = json.loads(table.schema.metadata[b"nnfb.roles"])
+    base = {c for c in table.column_names
+            if roles.get(c, roles.get(c.rsplit("_", 1)[0])) in TRACKING_ROLES} | {"t"}
     extra = [c for c in table.column_names if c not in base and not c.startswith("nn_output")]
     diagnostic = [c for c in extra if c in LOG_SCALE]
     learning = [c for c in extra if c not in LOG_SCALE]

@@ -4,39 +4,32 @@ import json
 
 import numpy as np
 
+from nnfbctl.engine import statistics
+from nnfbctl.engine.closed_loop import ROLES
 from nnfbctl.record.atomic import atomic_path
 from nnfbctl.record.diagnostics import pe_metrics
 
 
-def _rms(x, axis=0):
-    return np.sqrt(np.mean(np.square(x), axis=axis))
-
-
 def compute_metrics(traj, final_window):
-    """Per-joint RMS of ``e`` over the run and over the last ``final_window`` seconds, max |e| in
-    that window (the whole run if it is shorter), RMS ``tau``, the final value of every
-    ``*_norm`` and ``*_hat`` signal, PE level, status."""
+    """Per-component RMS of ``e`` over the run and over the last ``final_window`` seconds, max
+    |e| in that window (the whole run if it is shorter), RMS of the input and the largest value
+    of every ``*_norm`` signal, all at the integrator's rate (:mod:`nnfbctl.engine.statistics`;
+    from the logged samples for the adaptive integrator); the final value of every ``*_norm``
+    and ``*_hat`` signal, the Lyapunov function's first and last value, PE level, status."""
     m = {"status": traj.status, "t_end": float(traj.t[-1]) if traj.n_samples else 0.0,
          "final_window": final_window}
     if traj.t_diverged is not None:
         m["t_diverged"] = traj.t_diverged
     if traj.n_samples:
-        e, tau = traj["e"], traj["tau"]
-        final = traj.t >= traj.t[-1] - final_window - 1e-12
-        for name, values in (
-            ("rms_e", _rms(e)),
-            ("rms_e_final", _rms(e[final])),
-            ("max_abs_e_final", np.max(np.abs(e[final]), axis=0)),
-            ("rms_tau", _rms(tau)),
-        ):
-            for i, v in enumerate(values):
-                m[f"{name}_{i + 1}"] = float(v)
-        m["rms_e"] = float(_rms(e.ravel()))
-        m["rms_e_final"] = float(_rms(e[final].ravel()))
+        sums = traj.statistics
+        if sums is None:
+            nested = {role: {name: traj[name] for name in traj.by_role(role)}
+                      for role in ROLES}
+            sums = statistics.from_samples(traj.t, nested, final_window)
+        m.update(statistics.summarize(sums, traj.input_name))
         for name, values in traj.signals.items():
             if name.endswith("_norm"):
                 m[f"final_{name}"] = float(values[-1])
-                m[f"max_{name}"] = float(np.max(values))
             elif name == "lyapunov":
                 m[f"initial_{name}"] = float(values[0])
                 m[f"final_{name}"] = float(values[-1])

@@ -1,9 +1,11 @@
 """``recording.rrd``: the run as a Rerun recording, sent column-wise, with a default blueprint.
 
-Entities, one per signal group:
-``/joint_i/{actual,desired}`` (q_i against qd_i), ``/error/{e,r}``, ``/tau``,
-``/learning/<signal>`` (weight norms, estimates, NN output), ``/arm`` (2-D drawing of the links,
-for arms), and ``/config`` (the resolved config, static).
+Entities, one per signal group, named by what the components declare:
+``/joint_i/{actual,desired}`` (the plant's position output against the reference, q_i against
+qd_i), ``/outputs/<name>`` (the plant's other outputs), ``/error/<name>`` (the tracking signals,
+e and r), ``/input/<name>`` (tau), ``/learning/<signal>`` (the controller's signals and
+diagnostics: weight norms, estimates, NN output), ``/arm`` (2-D drawing of the mechanism, for
+plants that have one), and ``/config`` (the resolved config, static).
 """
 
 import numpy as np
@@ -11,15 +13,13 @@ import numpy as np
 from nnfbctl.record.atomic import atomic_path
 
 TIMELINE = "time"
-BASE_SIGNALS = ("q", "qdot", "qd", "e", "r", "tau")
-
-
 def _as_2d(values):
     return values[:, None] if values.ndim == 1 else values
 
 
 def learning_signals(traj):
-    return [name for name in traj.signals if name not in BASE_SIGNALS]
+    """The controller's own signals and its diagnostics."""
+    return [*traj.by_role("controller"), *traj.by_role("diagnostic")]
 
 
 def write_recording(path, traj, plant, config_yaml, recording_id):
@@ -36,27 +36,31 @@ def write_recording(path, traj, plant, config_yaml, recording_id):
             rec.log(entity, rr.SeriesLines(names=names), static=True)
             rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=values))
 
-        n = traj["q"].shape[1]
-        for i in range(n):
-            send(f"/joint_{i + 1}/actual", traj["q"][:, i], [f"q_{i + 1}"])
-            send(f"/joint_{i + 1}/desired", traj["qd"][:, i], [f"qd_{i + 1}"])
-        for name in ("e", "r"):
-            send(f"/error/{name}", traj[name], [f"{name}_{i + 1}" for i in range(n)])
-        send("/tau", traj["tau"], [f"tau_{i + 1}" for i in range(n)])
-        learning = learning_signals(traj)
-        for name in learning:
+        def send_named(entity, name):
             values = _as_2d(traj[name])
             k = values.shape[1]
-            send(f"/learning/{name}", values, [name] if k == 1 else
-                 [f"{name}_{i + 1}" for i in range(k)])
+            send(entity, values, [name] if k == 1 else [f"{name}_{i + 1}" for i in range(k)])
 
-        views = [rrb.TimeSeriesView(origin=f"/joint_{i + 1}", name=f"joint {i + 1}: q vs qd")
+        position, (desired,) = plant.position_output, traj.by_role("reference")
+        n = traj[position].shape[1]
+        for i in range(n):
+            send(f"/joint_{i + 1}/actual", traj[position][:, i], [f"{position}_{i + 1}"])
+            send(f"/joint_{i + 1}/desired", traj[desired][:, i], [f"{desired}_{i + 1}"])
+        views = [rrb.TimeSeriesView(origin=f"/joint_{i + 1}",
+                                    name=f"joint {i + 1}: {position} vs {desired}")
                  for i in range(n)]
-        views += [rrb.TimeSeriesView(origin="/error", name="tracking errors e, r"),
-                  rrb.TimeSeriesView(origin="/tau", name="torques")]
-        if learning:
-            views.append(rrb.TimeSeriesView(origin="/learning", name="learning signals"))
-        if plant.drawing(traj["q"][0]) is not None:
+        groups = [("outputs", "other outputs", [o for o in traj.by_role("output")
+                                                if o != position]),
+                  ("error", "tracking", traj.by_role("tracking")),
+                  ("input", "input", traj.by_role("input")),
+                  ("learning", "learning signals", learning_signals(traj))]
+        for folder, title, names in groups:
+            for name in names:
+                send_named(f"/{folder}/{name}", name)
+            if names:
+                views.append(rrb.TimeSeriesView(origin=f"/{folder}",
+                                                name=f"{title}: {', '.join(names)}"))
+        if plant.drawing(traj[position][0]) is not None:
             _send_arm(rec, rr, times, traj, plant)
             views.append(rrb.Spatial2DView(origin="/arm", name="arm"))
         rec.log("/config", rr.TextDocument(f"```yaml\n{config_yaml}```",
@@ -70,7 +74,7 @@ def write_recording(path, traj, plant, config_yaml, recording_id):
 def _send_arm(rec, rr, times, traj, plant):
     import jax
 
-    points = np.asarray(jax.vmap(plant.drawing)(traj["q"]))  # (T, links + 1, 2)
+    points = np.asarray(jax.vmap(plant.drawing)(traj[plant.position_output]))  # (T, links + 1, 2)
     rec.send_columns("/arm/links", indexes=times,
                      columns=rr.LineStrips2D.columns(strips=list(points)))
     flat = points.reshape(-1, 2)

@@ -135,7 +135,7 @@ def structure_key(setup):
     shapes = tuple(getattr(x, "shape", ()) for x in jax.tree_util.tree_leaves(components))
     sim = setup.sim
     return (tree, shapes, sim["integrator"], sim["dt"], sim["t_final"], sim["bound"],
-            setup.record["every"])
+            setup.record["every"], setup.record["final_window"], setup.sampling)
 
 
 class ResolvedBase:
@@ -230,7 +230,8 @@ def simulate_group(group, chunk_size, progress=None):
         [m.setup.plant for m in group], [m.setup.controller for m in group],
         [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
         method=sim["integrator"], every=every, bound=sim["bound"], chunk_size=chunk_size,
-        progress=progress)
+        progress=progress, final_window=group[0].setup.record["final_window"],
+        sampling=group[0].setup.sampling)
     for m, traj in zip(group, trajectories):
         m.trajectory = traj
     return len(trajectories) == len(group) and trajectories[-1].status != "interrupted"

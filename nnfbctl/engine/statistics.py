@@ -1,0 +1,131 @@
+"""Run statistics at the integrator's rate, so that metrics do not depend on ``record.every``.
+
+At every grid point ``t_k = k dt`` of the run (``k = 0 .. n_steps``) the scan adds the
+signals of the first integrator stage (the closed loop at ``(t_k, y_k)``, exactly what a logged
+sample at ``t_k`` holds) to running sums: ``sum e^2`` and ``sum u^2`` per component, the same
+over the final window ``t_k >= t_final - final_window`` with ``max |e|`` there, the largest
+value of every ``*_norm`` signal and, for a law that logs its ``regressor`` ``Y``, the running
+sum of ``Y^T Y`` (times ``dt`` the excitation integral of the PE level, logged at every sample
+as ``regressor_gram``). Every operation broadcasts over trailing axes, so the same code serves
+one run and a batch with members on the last axis.
+
+:func:`from_samples` computes the same sums from logged samples (the adaptive integrator, which
+has no grid); :func:`summarize` turns either into metrics.
+"""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+
+def norm_names(signals):
+    return [name for role in ("controller", "diagnostic") for name in signals[role]
+            if name.endswith("_norm")]
+
+
+def _tracking_and_input(signals):
+    (u,) = signals["input"].values()
+    return signals["tracking"]["e"], u
+
+
+def initial(signals):
+    """Zero sums shaped like the signals (``signals`` may be shape structs)."""
+    e, u = _tracking_and_input(signals)
+    zeros = lambda s: jnp.zeros(s.shape, s.dtype)
+    count = jnp.zeros(e.shape[1:], e.dtype)
+    norms = {name: jnp.full(_role_of(signals, name)[name].shape, -jnp.inf)
+             for name in norm_names(signals)}
+    acc = {"count": count, "e2": zeros(e), "u2": zeros(u), "count_final": count,
+           "e2_final": zeros(e), "max_abs_e_final": zeros(e), "max": norms}
+    if "regressor" in signals["controller"]:
+        acc["gram"] = zeros(jax.eval_shape(_gram, signals["controller"]["regressor"]))
+    return acc
+
+
+def _gram(Y):
+    """``Y^T Y`` of an ``(n, p, ...)`` regressor, trailing axes kept."""
+    return jnp.sum(Y[:, :, None, ...] * Y[:, None, :, ...], axis=0)
+
+
+def logged(acc):
+    """What the sums add to a logged sample: the excitation sum before that sample."""
+    return {"regressor_gram": acc["gram"]} if "gram" in acc else {}
+
+
+def _role_of(signals, name):
+    return signals["controller"] if name in signals["controller"] else signals["diagnostic"]
+
+
+def update(acc, signals, k, n_steps, window_start):
+    """Add the grid point ``k`` (ignored beyond ``n_steps``)."""
+    e, u = _tracking_and_input(signals)
+    on = k <= n_steps
+    final = on & (k >= window_start)
+    e2 = e * e
+    extra = {}
+    if "gram" in acc:
+        extra["gram"] = acc["gram"] + jnp.where(on, _gram(signals["controller"]["regressor"]),
+                                                0.0)
+    return {
+        **extra,
+        "count": acc["count"] + on,
+        "e2": acc["e2"] + jnp.where(on, e2, 0.0),
+        "u2": acc["u2"] + jnp.where(on, u * u, 0.0),
+        "count_final": acc["count_final"] + final,
+        "e2_final": acc["e2_final"] + jnp.where(final, e2, 0.0),
+        "max_abs_e_final": jnp.where(final, jnp.maximum(acc["max_abs_e_final"], jnp.abs(e)),
+                                     acc["max_abs_e_final"]),
+        "max": {name: jnp.where(on, jnp.maximum(value, _role_of(signals, name)[name]), value)
+                for name, value in acc["max"].items()},
+    }
+
+
+def window_start(t_final, dt, final_window):
+    """First grid index of the final window ``t_k >= t_final - final_window``."""
+    return max(0, math.ceil((t_final - final_window) / dt - 1e-9))
+
+
+def from_samples(t, signals, final_window):
+    """The sums over logged samples at times ``t`` (``signals`` nested by role)."""
+    e, u = (np.asarray(x) for x in _tracking_and_input(signals))
+    final = t >= t[-1] - final_window - 1e-12 if len(t) else np.zeros(0, bool)
+    return {
+        "count": float(len(t)), "e2": np.sum(e * e, axis=0), "u2": np.sum(u * u, axis=0),
+        "count_final": float(final.sum()), "e2_final": np.sum(e[final] ** 2, axis=0),
+        "max_abs_e_final": np.max(np.abs(e[final]), axis=0, initial=0.0),
+        "max": {name: float(np.max(_role_of(signals, name)[name], initial=-np.inf))
+                for name in norm_names(signals)},
+    }
+
+
+def member(acc, i):
+    """Member ``i`` of batched sums (members on the last axis)."""
+    return jax.tree_util.tree_map(lambda a: np.asarray(a)[..., i], acc)
+
+
+def summarize(acc, input_name):
+    """Metrics from the sums: per-component and overall RMS of ``e`` over the run and the final
+    window, max ``|e|`` in the window, RMS of the input, the largest ``*_norm`` values.
+    Figures over an empty set (a run that diverged before its final window) are NaN."""
+    acc = jax.tree_util.tree_map(np.asarray, acc)
+
+    def ratio(total, count):
+        return np.sqrt(total / count) if count > 0 else np.full(np.shape(total), np.nan)
+
+    count, count_final = float(acc["count"]), float(acc["count_final"])
+    out = {}
+    for name, values in (("rms_e", ratio(acc["e2"], count)),
+                         ("rms_e_final", ratio(acc["e2_final"], count_final)),
+                         ("max_abs_e_final", acc["max_abs_e_final"] if count_final else
+                          np.full(acc["e2"].shape, np.nan)),
+                         (f"rms_{input_name}", ratio(acc["u2"], count))):
+        for i, v in enumerate(np.atleast_1d(values)):
+            out[f"{name}_{i + 1}"] = float(v)
+    n = acc["e2"].size
+    out["rms_e"] = float(ratio(acc["e2"].sum(), count * n))
+    out["rms_e_final"] = float(ratio(acc["e2_final"].sum(), count_final * n))
+    for name, value in acc["max"].items():
+        out[f"max_{name}"] = float(value) if np.isfinite(value) else float("nan")
+    return out
