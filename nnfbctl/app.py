@@ -10,6 +10,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
+from nnfbctl import interrupts
 from nnfbctl.config.schema import register
 from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line, run_and_report
@@ -56,15 +57,19 @@ def task(cfg):
         except ConfigError:
             discard_if_empty(out_dir)
             raise
-        except KeyboardInterrupt:  # before the simulation started: nothing to keep
-            discard_if_empty(out_dir)
-            print("nnfb: interrupted before the simulation started; nothing written",
+        except interrupts.HeldInterrupt:
+            print("nnfb: interrupted while the outputs were written; they were completed first",
                   file=sys.stderr)
-            sys.exit(130)
+            sys.exit(interrupts.exit_status())
+        except KeyboardInterrupt:  # before the outputs were written: nothing to keep
+            discard_if_empty(out_dir)
+            print("nnfb: interrupted before the outputs were written; nothing written",
+                  file=sys.stderr)
+            sys.exit(interrupts.exit_status())
 
     metrics = run_and_report(run_single) if hc.mode == RunMode.RUN else run_member(run, out_dir)
     if hc.mode == RunMode.RUN and metrics.get("status") == "interrupted":
-        sys.exit(130)  # the outputs are written; the shell still learns of the Ctrl-C
+        sys.exit(interrupts.exit_status())  # the outputs are written; the shell learns of it
     objective = cfg.get("objective")
     return metrics.get(objective) if objective else metrics
 

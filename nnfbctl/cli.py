@@ -27,13 +27,18 @@ def _fail(message, code=2):
 
 
 def cmd_run(args):
-    from nnfbctl import errors_cli
+    from nnfbctl import errors_cli, interrupts
 
     errors_cli.install()
-    from nnfbctl.app import run_app
+    interrupts.install()
+    try:
+        from nnfbctl.app import run_app
 
-    sys.argv = ["nnfb run", *args]
-    run_app()
+        sys.argv = ["nnfb run", *args]
+        run_app()
+    except KeyboardInterrupt:  # one not turned into an interrupted run or sweep
+        print("nnfb: interrupted", file=sys.stderr)
+        return interrupts.exit_status()
     return 0
 
 

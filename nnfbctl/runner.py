@@ -5,6 +5,7 @@ import logging
 import threading
 from pathlib import Path
 
+from nnfbctl import interrupts
 from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.progress import progress_bar
@@ -22,7 +23,7 @@ def run_simulation(setup):
 
         return simulate_adaptive(setup.plant, setup.controller, setup.reference,
                                  t_final=sim["t_final"], dt=sim["dt"], every=every,
-                                 rtol=sim["rtol"], atol=sim["atol"])
+                                 bound=sim["bound"], rtol=sim["rtol"], atol=sim["atol"])
     return simulate(setup.plant, setup.controller, setup.reference, t_final=sim["t_final"],
                     dt=sim["dt"], method=sim["integrator"], every=every, bound=sim["bound"],
                     progress=progress_bar("simulating", sim["progress"]))
@@ -91,6 +92,7 @@ def run_experiment(cfg, out_dir, choices=None):
     if "rerun" in setup.record["sinks"]:
         preload("rerun")
     traj = run_simulation(setup)
-    metrics = write_outputs(out_dir, traj, setup, config_text(job), choices or {})
-    report(out_dir, metrics)
+    with interrupts.held():  # a stop signal waits until the run folder is complete
+        metrics = write_outputs(out_dir, traj, setup, config_text(job), choices or {})
+        report(out_dir, metrics)
     return metrics

@@ -1,12 +1,17 @@
-"""Adaptive-step reference solution with scipy's ``solve_ivp`` on the same (jitted) right-hand
-side, for accuracy checks of the fixed-step runs. Not for stateful digital controllers."""
+"""Adaptive-step reference solution with scipy's DOP853 on the same (jitted) right-hand side, for
+accuracy checks of the fixed-step runs. Not for stateful digital controllers.
+
+The solver is stepped here as ``solve_ivp`` steps it, with the same samples (its dense output at
+the logging times), so that a run can stop: a state not finite or beyond ``bound`` at the end of
+a step marks it ``diverged`` there, and Ctrl-C keeps the samples computed so far
+(``interrupted``)."""
 
 import time
 
 import jax
 import numpy as np
+import scipy.integrate
 from jax.flatten_util import ravel_pytree
-from scipy.integrate import solve_ivp
 
 from nnfbctl.engine import closed_loop
 from nnfbctl.engine.simulate import Trajectory, step_count
@@ -20,8 +25,45 @@ def flat_right_hand_side(plant, controller, reference):
     return f, y0, unravel
 
 
+def _healthy(y, bound):
+    """Per column of ``y`` (states as columns): finite and within ``bound``."""
+    return np.all(np.isfinite(y), axis=0) & np.all(np.abs(y) <= bound, axis=0)
+
+
+def _solve(f, y0, t_eval, t_final, bound, rtol, atol, method):
+    """``(t, y, status, t_diverged, nfev)`` with the samples at ``t_eval`` reached so far."""
+    solver = getattr(scipy.integrate, method)(lambda t, y: np.asarray(f(t, y)), 0.0, np.asarray(y0),
+                             float(t_final), rtol=rtol, atol=atol)
+    pieces, taken, status, t_diverged = [], 0, "ok", None
+    try:
+        while solver.status == "running":
+            solver.step()
+            if solver.status == "failed":  # the step size fell to round-off: a blow-up
+                status, t_diverged = "diverged", float(solver.t)
+                break
+            reached = int(np.searchsorted(t_eval, solver.t, side="right"))
+            if reached > taken:
+                times = t_eval[taken:reached]
+                pieces.append((times, solver.dense_output()(times)))
+                taken = reached
+            if not _healthy(solver.y[:, None], bound)[0]:
+                status, t_diverged = "diverged", float(solver.t)
+                break
+    except KeyboardInterrupt:
+        status = "interrupted"
+    if not pieces:
+        return np.zeros(0), np.zeros((len(y0), 0)), status, t_diverged, solver.nfev
+    t = np.concatenate([times for times, _ in pieces])
+    y = np.concatenate([states for _, states in pieces], axis=1)
+    if status == "diverged":  # keep the samples before the first one beyond the bound
+        healthy = _healthy(y, bound)
+        keep = len(t) if healthy.all() else int(np.argmin(healthy))
+        t, y = t[:keep], y[:, :keep]
+    return t, y, status, t_diverged, solver.nfev
+
+
 def simulate_adaptive(plant, controller, reference, *, t_final=10.0, dt=1e-3, every=10,
-                      rtol=1e-10, atol=1e-10, method="DOP853"):
+                      bound=1e6, rtol=1e-10, atol=1e-10, method="DOP853"):
     """Solve to tolerance and sample at the fixed-step run's logging times."""
     n_steps = step_count(t_final, dt, every)
     t_eval = np.arange(n_steps // every + 1) * every * dt
@@ -30,19 +72,17 @@ def simulate_adaptive(plant, controller, reference, *, t_final=10.0, dt=1e-3, ev
     f(0.0, y0).block_until_ready()
     compile_seconds = time.perf_counter() - start
     start = time.perf_counter()
-    sol = solve_ivp(lambda t, y: np.asarray(f(t, y)), (0.0, t_final), np.asarray(y0),
-                    method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+    t, y, status, t_diverged, nfev = _solve(f, y0, t_eval, t_final, bound, rtol, atol, method)
     simulate_seconds = time.perf_counter() - start
-    t = sol.t
     sample = jax.jit(jax.vmap(lambda ti, yi: closed_loop.sample_signals(
         plant, controller, reference, ti, unravel(yi))))
-    signals = jax.device_get(sample(t, sol.y.T)) if len(t) else {}
+    signals = jax.device_get(sample(t, y.T)) if len(t) else {}
     return Trajectory(
         t=t,
         signals={k: np.asarray(v) for k, v in signals.items()},
-        status="ok" if sol.status == 0 else "diverged",
-        t_diverged=None if sol.status == 0 else float(t[-1] if len(t) else 0.0),
+        status=status,
+        t_diverged=t_diverged,
         compile_seconds=compile_seconds,
         simulate_seconds=simulate_seconds,
-        info={"nfev": int(sol.nfev), "message": sol.message},
+        info={"nfev": int(nfev)},
     )

@@ -248,18 +248,25 @@ def stack_components(items):
     return stacked, axes
 
 
+def chunk_length(members, chunk_size=None):
+    """Members per vmapped call: equal chunks of at most ``chunk_size`` (all by default)."""
+    if chunk_size and chunk_size < members:
+        return math.ceil(members / math.ceil(members / int(chunk_size)))
+    return members
+
+
 def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, method="rk4",
-                   every=10, bound=1e6, progress=None, chunk_size=None):
+                   every=10, bound=1e6, progress=None, chunk_size=None, on_chunk=None):
     """Simulate several runs of one structure as vmapped calls of at most ``chunk_size``
     members (all at once by default; the chunks are made equal and the last one padded, so
     that one executable serves every chunk);
     returns a list of :class:`Trajectory`, one per member, each equal to the run alone to
-    round-off. ``progress(members_done, members)`` is called as segments finish. After an
-    interruption (Ctrl-C) the chunks not started are skipped: the list is then shorter."""
+    round-off. ``progress(members_done, members)`` is called as segments finish, and
+    ``on_chunk(first, trajectories)`` as each chunk does (``first``: the index of its first
+    member). After an interruption (Ctrl-C) the chunks not started are skipped: the list is
+    then shorter."""
     members = list(zip(plants, controllers, references))
-    chunk = len(members)
-    if chunk_size and chunk_size < len(members):  # equal chunks of at most chunk_size
-        chunk = math.ceil(len(members) / math.ceil(len(members) / int(chunk_size)))
+    chunk = chunk_length(len(members), chunk_size)
     out = []
     for first in range(0, len(members), chunk):
         part = members[first:first + chunk]
@@ -275,9 +282,11 @@ def simulate_batch(plants, controllers, references, *, t_final=10.0, dt=1e-3, me
                 progress(first + size * done / total, len(members))
         raw = _run(components, t_final=t_final, dt=dt, method=method, every=every, bound=bound,
                    batched=(axes, chunk), progress=report)
-        for i in range(len(part)):
-            signals = {k: v[i] for k, v in raw["signals"].items()}
-            out.append(_trajectory(raw, signals, raw["alive"][i], int(raw["k_dead"][i])))
+        done = [_trajectory(raw, {k: v[i] for k, v in raw["signals"].items()}, raw["alive"][i],
+                            int(raw["k_dead"][i])) for i in range(len(part))]
+        out.extend(done)
+        if on_chunk is not None:
+            on_chunk(first, done)
         if raw["status"] == "interrupted":
             break
     return out

@@ -23,11 +23,14 @@ each building, simulating and writing its share with its XLA pool on its own cor
 """
 
 import contextlib
+import ctypes
 import functools
 import logging
 import os
 import re
 import signal
+import sys
+import threading
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -38,6 +41,7 @@ from hydra.core.utils import JobReturn, JobStatus, configure_log, filter_overrid
 from hydra.plugins.launcher import Launcher
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 
+from nnfbctl import interrupts
 from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.errors_cli import one_line
 from nnfbctl.progress import progress_bar
@@ -210,30 +214,73 @@ def build_member(m, base, values, metrics_only):
     m.setup = build(job)
 
 
-def simulate_group(group, chunk_size, progress=None):
+def simulate_group(group, chunk_size, progress=None, done=None):
     """Simulate members of one structure in this process: vectorized in chunks, or one by one
-    with the adaptive integrator. Returns ``False`` if interrupted (Ctrl-C, or ``progress``
-    raising ``KeyboardInterrupt``): members not started keep no trajectory."""
+    with the adaptive integrator, calling ``done(members)`` as members finish (a chunk at a
+    time). A member that cannot be simulated gets its error, and the others go on (see
+    :func:`_isolate`). Returns ``False`` if interrupted (Ctrl-C, or ``progress`` raising
+    ``KeyboardInterrupt``): members not started keep no trajectory."""
     from nnfbctl.engine.simulate import simulate_batch
     from nnfbctl.runner import run_simulation
 
+    done = done or (lambda _members: None)
     sim, every = group[0].setup.sim, group[0].setup.record["every"]
     if sim["integrator"] == "dop853":
         for i, m in enumerate(group):
-            m.trajectory = run_simulation(m.setup)
-            if m.trajectory.status == "interrupted":
+            try:
+                m.trajectory = run_simulation(m.setup)
+            except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
+                m.error = one_line(ex)
+            done([m])
+            if _interrupted(m):
                 return False
             if progress is not None:
                 progress(i + 1, len(group))
         return True
-    trajectories = simulate_batch(
-        [m.setup.plant for m in group], [m.setup.controller for m in group],
-        [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
-        method=sim["integrator"], every=every, bound=sim["bound"], chunk_size=chunk_size,
-        progress=progress)
-    for m, traj in zip(group, trajectories):
-        m.trajectory = traj
-    return len(trajectories) == len(group) and trajectories[-1].status != "interrupted"
+
+    def chunk_done(first, trajectories):
+        part = group[first:first + len(trajectories)]
+        for m, traj in zip(part, trajectories):
+            m.trajectory = traj
+        done(part)
+
+    try:
+        simulate_batch(
+            [m.setup.plant for m in group], [m.setup.controller for m in group],
+            [m.setup.reference for m in group], t_final=sim["t_final"], dt=sim["dt"],
+            method=sim["integrator"], every=every, bound=sim["bound"], chunk_size=chunk_size,
+            progress=progress, on_chunk=chunk_done)
+    except Exception as ex:  # noqa: BLE001 - a chunk failed: find the members that fail
+        return _isolate(group, one_line(ex), chunk_size, progress, done)
+    return not any(_interrupted(m) for m in group)
+
+
+def _isolate(group, message, chunk_size, progress, done):
+    """After the chunk of ``group`` that follows its finished members failed with ``message``:
+    simulate that chunk's members one by one, each failing alone with its own error, then
+    the rest of the group batched again. If every member of the chunk fails alone with the
+    chunk's message, the error is the structure's (an integration plan that does not tile,
+    a compile error) and the rest of the group is marked failed with it unsimulated."""
+    from nnfbctl.engine.simulate import chunk_length
+
+    rest = [m for m in group if m.trajectory is None and m.error is None]
+    size = chunk_length(len(group), chunk_size)
+    failing, later = rest[:size], rest[size:]
+    if len(failing) == 1:
+        failing[0].error = message
+        done(failing)
+    else:
+        for m in failing:
+            if not simulate_group([m], chunk_size, progress, done):
+                return False
+    if not later:
+        return True
+    if len(failing) > 1 and all(m.error == message for m in failing):
+        for m in later:
+            m.error = message
+        done(later)
+        return True
+    return simulate_group(later, chunk_size, progress, done)
 
 
 def overrides_text(overrides):
@@ -245,7 +292,19 @@ def overrides_text(overrides):
 
 
 def finish_member(m):
-    """Write the member's run folder; return ``(return value, warning or None)``."""
+    """Write the member's run folder; return ``(return value, warning or None)``. A member whose
+    folder cannot be written is recorded as failed (in its ``metrics.json`` if that can be)."""
+    try:
+        return _write_member(m)
+    except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
+        reason = f"its run folder could not be written: {_io_message(ex)}"
+        m.error = f"{m.error}; {reason}" if m.error else reason
+        with contextlib.suppress(Exception):
+            write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
+        return _failed(m)
+
+
+def _write_member(m):
     from nnfbctl.runner import write_outputs
 
     hydra_dir = m.out_dir / ".hydra"
@@ -259,9 +318,7 @@ def finish_member(m):
         return {"status": "interrupted"}, None
     if m.error is not None:
         write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
-        return {"status": "failed"}, (f"member #{m.index} "
-                                      f"({' '.join(filter_overrides(m.overrides))}) failed: "
-                                      f"{m.error}")
+        return _failed(m)
     metrics = write_outputs(m.out_dir, m.trajectory, m.setup, m.config_yaml, m.choices)
     warning = None
     if metrics["status"] == "diverged":  # interrupted members are counted by the summary
@@ -270,48 +327,96 @@ def finish_member(m):
     return (metrics.get(m.objective) if m.objective else metrics), warning
 
 
+def _failed(m):
+    return {"status": "failed"}, (f"member #{m.index} ({' '.join(filter_overrides(m.overrides))})"
+                                  f" failed: {m.error}")
+
+
+def _io_message(ex):
+    return str(ex) if isinstance(ex, OSError) else one_line(ex)
+
+
 def run_share(members, bases, metrics_only, chunk_size, progress=None):
     """Build, simulate and write a share of a sweep in this process. A member is either built
-    already or names its base config (``m.base``) and values (``m.values``). Returns
-    ``(return value, warning)`` per member and the number of structure groups."""
+    already or names its base config (``m.base``) and values (``m.values``). Each member's
+    folder is written as soon as it is known: a member refused at once, a chunk as it
+    finishes, the members not run (after an interruption) at the end; a stop signal waits
+    until the folders being written are complete. Returns ``(return value, warning)`` per
+    member and the number of structure groups."""
     resolved = {}
+    groups = defaultdict(list)
     for m in members:
-        if m.setup is None and m.error is None:
-            try:
+        try:
+            if m.setup is None and m.error is None:
                 if m.base not in resolved:
                     resolved[m.base] = ResolvedBase(bases[m.base])
                 build_member(m, resolved[m.base], m.values, metrics_only)
-            except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
-                m.error = one_line(ex)
-    groups = defaultdict(list)
-    for m in members:
-        if m.error is None:
-            groups[structure_key(m.setup)].append(m)
+            if m.error is None:
+                groups[structure_key(m.setup)].append(m)
+        except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
+            m.error = one_line(ex)
+    outcomes = {}
+
+    def write(finished):
+        with interrupts.held():
+            for m in finished:
+                outcomes[m.index] = finish_member(m)
+
     done = 0
     try:
+        write([m for m in members if m.error is not None])
         for group in groups.values():
             report = None if progress is None else (lambda d, _n, o=done: progress(o + d))
-            if not simulate_group(group, chunk_size, report):
+            if not simulate_group(group, chunk_size, report, write):
                 break
             done += len(group)
-    except KeyboardInterrupt:  # outside a simulation loop (compiling): members not run
+    except KeyboardInterrupt:  # outside a simulation loop (compiling, writing): stop here
         pass
-    return [finish_member(m) for m in members], len(groups)
+    with contextlib.suppress(KeyboardInterrupt):  # stopping already
+        write([m for m in members if m.index not in outcomes])
+    return [outcomes[m.index] for m in members], len(groups)
 
 
 _stop = None  # in a worker: the main process's event asking it to stop (Ctrl-C there)
+_terminated = False  # in a worker: SIGTERM came to it
+PR_SET_PDEATHSIG = 1  # Linux prctl(2)
 
 
-def _start_worker(core, stop):
+def _start_worker(core, stop, parent):
     global _stop
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the main process handles Ctrl-C
+    signal.signal(signal.SIGTERM, _terminate)
+    _die_with(parent)
     _stop = stop
     os.environ["NNFB_XLA_CORE"] = str(core)
     import nnfbctl  # noqa: F401  (starts the backend on that core)
 
 
+def _terminate(_signum, _frame):
+    """SIGTERM to a worker stops it as the main process's request does (at a segment's end)."""
+    global _terminated
+    _terminated = True
+
+
+def _die_with(parent):
+    """End this process when the process ``parent`` ends, however it ends: the kernel's
+    parent-death signal on Linux, and a thread watching for a new parent (other systems, and a
+    parent gone before the signal was set)."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    threading.Thread(target=_watch_parent, args=(parent,), name="nnfb-parent-watch",
+                     daemon=True).start()
+
+
+def _watch_parent(parent, every=1.0):
+    while os.getppid() == parent:
+        time.sleep(every)
+    os._exit(1)
+
+
 def _stop_requested(_done):
-    if _stop.is_set():
+    if _terminated or _stop.is_set():
         raise KeyboardInterrupt
 
 
@@ -332,7 +437,8 @@ class Worker:
         from concurrent.futures import ProcessPoolExecutor
 
         self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                        initializer=_start_worker, initargs=(core, stop))
+                                        initializer=_start_worker,
+                                        initargs=(core, stop, os.getpid()))
         self.pool.submit(os.getpid)  # spawn now, while the main process prepares the sweep
 
     def run(self, members, bases, metrics_only, chunk_size):
@@ -340,6 +446,16 @@ class Worker:
 
     def close(self):
         self.pool.shutdown(cancel_futures=True)
+
+
+def _share_result(future, stop):
+    """A worker's results. Ctrl-C or SIGTERM while waiting asks every worker to stop (within a
+    segment, having written what it finished) and the wait goes on."""
+    while True:
+        try:
+            return future.result()
+        except KeyboardInterrupt:
+            stop.set()
 
 
 def _stop_event():
@@ -422,12 +538,12 @@ class BatchedSweep(Launcher):
                 own, self._bases, metrics_only, self.chunk_size,
                 None if bar is None else (lambda done: bar(done, len(members))))
             outcomes = dict(zip((m.index for m in own), results))
-            if stop is not None and any(_interrupted(m) for m in own):
+            if stop is not None and (interrupts.received() or any(map(_interrupted, own))):
                 stop.set()
             for future, lo, hi in zip(futures, bounds[1:], bounds[2:]):
                 part = shared[lo:hi]
                 try:
-                    results, groups = future.result()
+                    results, groups = _share_result(future, stop)
                     simulations += groups
                 except Exception as ex:  # noqa: BLE001 - the share is recorded as failed
                     results = [({"status": "failed"}, f"member #{m.index} failed: worker "
@@ -436,6 +552,8 @@ class BatchedSweep(Launcher):
                 if bar is not None:
                     bar(len(outcomes), len(members))
         finally:
+            if stop is not None:  # a worker still running (this process failed) stops
+                stop.set()
             for worker in workers:
                 worker.close()
         results = []

@@ -5,11 +5,14 @@ metrics, status and folder; written by a Hydra callback at the end of every mult
 import json
 import logging
 import sys
+import traceback
 from pathlib import Path
 
 import yaml
 from hydra.experimental.callback import Callback
 
+from nnfbctl import interrupts
+from nnfbctl.errors_cli import full_error_wanted, one_line
 from nnfbctl.record.atomic import atomic_path
 
 log = logging.getLogger("nnfb")
@@ -71,6 +74,15 @@ def _column_type(values):
     return None
 
 
+def _floats(values):
+    """The numbers as floats (an integer beyond int64 included), or ``None`` if one is beyond
+    even a float."""
+    try:
+        return [None if v is None else float(v) for v in values]
+    except OverflowError:
+        return None
+
+
 def to_table(rows):
     import pyarrow as pa
 
@@ -79,6 +91,9 @@ def to_table(rows):
     for name in names:
         values = [row.get(name) for row in rows]
         kind = _column_type(values)
+        if kind == pa.float64():
+            floats = _floats(values)
+            values, kind = (values, None) if floats is None else (floats, kind)
         if kind is None:
             values, kind = [None if v is None else json.dumps(v) for v in values], pa.string()
         columns[name] = pa.array(values, type=kind)
@@ -98,10 +113,22 @@ def write_summary(sweep_dir):
 
 
 class SweepSummary(Callback):
-    """Writes the summary when a multirun ends; exits with 130 if the sweep was interrupted,
-    else with 1 if a member failed."""
+    """Writes the summary when a multirun ends; exits with 130 (143 after SIGTERM) if the sweep
+    was interrupted, else with 1 if a member failed."""
 
     def on_multirun_end(self, config, **kwargs):
+        """Hydra only warns about a callback's exception: here it is an error and exit 1 (or
+        the status of a stop signal the sweep got)."""
+        try:
+            self._summarize(config)
+        except Exception as ex:  # noqa: BLE001 - reported as one line
+            if full_error_wanted():
+                traceback.print_exc()
+            print(f"nnfb: error: the sweep summary was not written: {one_line(ex)}",
+                  file=sys.stderr)
+            sys.exit(interrupts.exit_status() if interrupts.received() else 1)
+
+    def _summarize(self, config):
         path, rows = write_summary(config.hydra.sweep.dir)
         if path is None:
             return
@@ -115,6 +142,6 @@ class SweepSummary(Callback):
         if interrupted:
             log.warning("interrupted: %d of %d members did not finish (status 'interrupted')",
                         interrupted, len(rows))
-            sys.exit(130)
+            sys.exit(interrupts.exit_status())
         if failed:
             sys.exit(1)

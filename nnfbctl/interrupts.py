@@ -1,0 +1,62 @@
+"""SIGINT and SIGTERM in nnfb's processes.
+
+Both stop a run or a sweep as Ctrl-C does (a ``KeyboardInterrupt``: what is finished is kept,
+the rest is recorded as interrupted), and the exit status tells which came: 130 or 143. While a
+run folder's outputs are written, both are held and acted on once the folder is complete.
+"""
+
+import signal
+import threading
+from contextlib import contextmanager
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_received = []  # the stop signals this process got, in order
+
+
+def _interrupt(signum, _frame):
+    _received.append(signum)
+    raise KeyboardInterrupt
+
+
+def install():
+    """SIGTERM stops as Ctrl-C does; a signal ignored on purpose stays ignored."""
+    for signum in STOP_SIGNALS:
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, _interrupt)
+
+
+def received():
+    return bool(_received)
+
+
+def exit_status():
+    """128 + the last stop signal received: 130 for Ctrl-C (also the default), 143 for SIGTERM."""
+    return 128 + (_received[-1] if _received else signal.SIGINT)
+
+
+class HeldInterrupt(KeyboardInterrupt):
+    """A stop signal that came while outputs were written, raised once they are complete."""
+
+
+@contextmanager
+def held():
+    """Hold SIGINT and SIGTERM while the block runs; if one came, raise :class:`HeldInterrupt`
+    after the block completes. Ignored signals stay ignored; outside the main thread (where no
+    handler can be set) nothing is held."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    came = []
+    previous = {}
+    for signum in STOP_SIGNALS:
+        handler = signal.getsignal(signum)
+        if handler is not None and handler is not signal.SIG_IGN:
+            previous[signum] = signal.signal(signum, lambda s, _frame: came.append(s))
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        _received.extend(came)
+    if came:
+        raise HeldInterrupt
