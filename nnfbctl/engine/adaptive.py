@@ -3,8 +3,8 @@ accuracy checks of the fixed-step runs. Not for stateful digital controllers.
 
 The solver is stepped here as ``solve_ivp`` steps it, with the same samples (its dense output at
 the logging times), so that a run can stop: a state not finite or beyond ``bound`` at the end of
-a step marks it ``diverged`` there, and Ctrl-C keeps the samples computed so far
-(``interrupted``)."""
+a step marks the run ``diverged`` where it left the bound within that step, and Ctrl-C keeps the
+samples computed so far (``interrupted``)."""
 
 import time
 
@@ -26,14 +26,15 @@ def flat_right_hand_side(plant, controller, reference):
 
 
 def _healthy(y, bound):
-    """Per column of ``y`` (states as columns): finite and within ``bound``."""
+    """Finite and within ``bound``: of a state, or per column of states."""
     return np.all(np.isfinite(y), axis=0) & np.all(np.abs(y) <= bound, axis=0)
 
 
 def _solve(f, y0, t_eval, t_final, bound, rtol, atol, method):
     """``(t, y, status, t_diverged, nfev)`` with the samples at ``t_eval`` reached so far."""
-    solver = getattr(scipy.integrate, method)(lambda t, y: np.asarray(f(t, y)), 0.0, np.asarray(y0),
-                             float(t_final), rtol=rtol, atol=atol)
+    solver_class = getattr(scipy.integrate, method)
+    solver = solver_class(lambda t, y: np.asarray(f(t, y)), 0.0, np.asarray(y0), float(t_final),
+                          rtol=rtol, atol=atol)
     pieces, taken, status, t_diverged = [], 0, "ok", None
     try:
         while solver.status == "running":
@@ -46,8 +47,9 @@ def _solve(f, y0, t_eval, t_final, bound, rtol, atol, method):
                 times = t_eval[taken:reached]
                 pieces.append((times, solver.dense_output()(times)))
                 taken = reached
-            if not _healthy(solver.y[:, None], bound)[0]:
-                status, t_diverged = "diverged", float(solver.t)
+            if not _healthy(solver.y, bound):
+                status = "diverged"
+                t_diverged = _crossing(solver.dense_output(), solver.t_old, solver.t, bound)
                 break
     except KeyboardInterrupt:
         status = "interrupted"
@@ -55,11 +57,23 @@ def _solve(f, y0, t_eval, t_final, bound, rtol, atol, method):
         return np.zeros(0), np.zeros((len(y0), 0)), status, t_diverged, solver.nfev
     t = np.concatenate([times for times, _ in pieces])
     y = np.concatenate([states for _, states in pieces], axis=1)
-    if status == "diverged":  # keep the samples before the first one beyond the bound
-        healthy = _healthy(y, bound)
-        keep = len(t) if healthy.all() else int(np.argmin(healthy))
+    if t_diverged is not None:  # the samples before it
+        keep = int(np.searchsorted(t, t_diverged, side="left"))
         t, y = t[:keep], y[:, :keep]
     return t, y, status, t_diverged, solver.nfev
+
+
+def _crossing(dense, t_healthy, t_not, bound):
+    """Where within a step the state leaves the bound: bisection on the step's interpolant
+    to round-off."""
+    while True:
+        middle = 0.5 * (t_healthy + t_not)
+        if middle in (t_healthy, t_not):
+            return float(t_not)
+        if _healthy(dense(middle), bound):
+            t_healthy = middle
+        else:
+            t_not = middle
 
 
 def simulate_adaptive(plant, controller, reference, *, t_final=10.0, dt=1e-3, every=10,
