@@ -30,15 +30,15 @@ def cmd_run(args):
     from nnfbctl import errors_cli, interrupts
 
     errors_cli.install()
-    interrupts.install()
-    try:
-        from nnfbctl.app import run_app
+    with interrupts.handled():
+        try:
+            from nnfbctl.app import run_app
 
-        sys.argv = ["nnfb run", *args]
-        run_app()
-    except KeyboardInterrupt:  # one not turned into an interrupted run or sweep
-        print("nnfb: interrupted", file=sys.stderr)
-        return interrupts.exit_status()
+            sys.argv = ["nnfb run", *args]
+            run_app()
+        except KeyboardInterrupt:  # one not turned into an interrupted run or sweep
+            print("nnfb: interrupted", file=sys.stderr)
+            return interrupts.exit_status()
     return 0
 
 

@@ -18,11 +18,20 @@ def _interrupt(signum, _frame):
     raise KeyboardInterrupt
 
 
-def install():
-    """SIGTERM stops as Ctrl-C does; a signal ignored on purpose stays ignored."""
-    for signum in STOP_SIGNALS:
-        if signal.getsignal(signum) is not signal.SIG_IGN:
+@contextmanager
+def handled():
+    """Within the block SIGTERM stops as Ctrl-C does (a signal ignored on purpose stays
+    ignored); the handlers are restored after it, so that a signal while the process exits
+    is not an exception in its clean-up."""
+    previous = {signum: signal.getsignal(signum) for signum in STOP_SIGNALS}
+    for signum, handler in previous.items():
+        if handler is not signal.SIG_IGN:
             signal.signal(signum, _interrupt)
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def received():

@@ -3,13 +3,16 @@
 signal while outputs are written, the adaptive solver's divergence stop and interruption, and
 the summary's own failures."""
 
+import fcntl
 import json
 import os
 import pty
 import select
 import signal
+import struct
 import subprocess
 import sys
+import termios
 import threading
 import time
 from pathlib import Path
@@ -43,6 +46,8 @@ class Terminal:
 
     def __init__(self, args, cwd, command=(str(EXE),)):
         master, child_end = pty.openpty()
+        size = struct.pack("HHHH", 24, 120, 0, 0)  # rows, columns: tqdm draws nothing in 0 x 0
+        fcntl.ioctl(child_end, termios.TIOCSWINSZ, size)
         env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
         self.proc = subprocess.Popen([*command, *args], cwd=cwd, stdin=subprocess.DEVNULL,
                                      stdout=child_end, stderr=child_end, env=env)
@@ -132,18 +137,26 @@ def test_a_member_whose_plan_does_not_tile_fails_alone(tmp_path, launcher):
     assert "sim.t_final=0.2 must be a whole multiple of sim.dt=20.0" in rows[20.0]["error"]
 
 
-def test_a_member_whose_folder_cannot_be_written_fails_alone(tmp_path):
+def test_members_whose_folders_cannot_be_written_fail_alone(tmp_path):
+    """Member 1's folder is taken by a file, member 2's timeseries.parquet by a folder: both
+    fail with the I/O error (member 2 in its metrics.json), the others are written."""
     root = tmp_path / "multirun" / "blocked"
     root.mkdir(parents=True)
     (root / "1").write_text("a file where the member's folder should go")
-    result, _ = sweep(tmp_path, "blocked", "controller=pd", "gains.Kv=10,20,30",
-                      "sim.t_final=0.2", METRICS)
+    (root / "2" / "timeseries.parquet").mkdir(parents=True)
+    result, _ = sweep(tmp_path, "blocked", "controller=pd", "gains.Kv=10,20,30,40",
+                      "sim.t_final=0.2", "record.sinks=[parquet,metrics]")
     output = result.stdout + result.stderr
     assert result.returncode == 1, output
-    assert "member #1 (controller=pd gains.Kv=20" in output
-    assert "its run folder could not be written" in output and "File exists" in output
-    assert [metrics_of(root / i)["status"] for i in ("0", "2")] == ["ok", "ok"]
-    assert metrics_of(root / "2")["rms_e"] < metrics_of(root / "0")["rms_e"]  # Kv 30 vs 10
+    assert "member #1 (controller=pd gains.Kv=20" in output and "Not a directory" in output
+    rows = {r["gains.Kv"]: r for r in summary_rows(root)}
+    assert rows[10.0]["status"] == rows[40.0]["status"] == "ok"
+    assert rows[30.0]["status"] == "failed"
+    assert "its run folder could not be written" in rows[30.0]["error"]
+    assert "Is a directory" in rows[30.0]["error"]
+    for member in ("0", "3"):
+        assert pq.read_table(root / member / "timeseries.parquet").num_rows == 21
+    assert metrics_of(root / "3")["rms_e"] < metrics_of(root / "0")["rms_e"]  # Kv 40 vs 10
 
 
 def _built_members(tmp_path, gains, controller="pd"):
@@ -276,7 +289,7 @@ def test_sigkill_keeps_the_members_of_finished_chunks(tmp_path):
     assert not (root / "summary.parquet").exists()
 
 
-WORKER_SWEEP = ["gains.Kv=range(10,26)", "sim.t_final=200", METRICS,
+WORKER_SWEEP = ["gains.Kv=range(10,26)", "sim.t_final=60", METRICS,
                 "hydra.launcher.chunk_size=1", "hydra.launcher.workers=2"]
 
 
@@ -287,7 +300,7 @@ def test_sigterm_stops_a_sweep_and_its_worker_like_ctrl_c(tmp_path):
     the exit status is 143, and no worker outlives the command."""
     term = Terminal(["run", "-m", "hydra.sweep.dir=multirun/term", *WORKER_SWEEP], tmp_path)
     worker = worker_of(term.proc)
-    term.wait_for("sweep")  # the progress bar: members are being simulated
+    term.wait_for("sweep:")  # the progress bar: members are being simulated
     term.proc.send_signal(signal.SIGTERM)
     assert term.finish() == 143, term.text()
     assert wait_gone(worker, timeout=5), "the worker outlived the sweep"
@@ -314,7 +327,7 @@ def test_a_worker_dies_with_its_killed_parent(tmp_path):
 def test_sigterm_stops_a_single_run_like_ctrl_c(tmp_path):
     term = Terminal(["run", "sim.t_final=3000", "record.sinks=[parquet,metrics]",
                      "hydra.run.dir=outputs/term"], tmp_path)
-    term.wait_for("simulating")  # the progress bar of the segments
+    term.wait_for("simulating:")  # the progress bar of the segments
     term.proc.send_signal(signal.SIGTERM)
     assert term.finish() == 143, term.text()
     metrics = metrics_of(tmp_path / "outputs" / "term")
