@@ -23,6 +23,7 @@ def handled():
     """Within the block SIGTERM stops as Ctrl-C does (a signal ignored on purpose stays
     ignored); the handlers are restored after it, so that a signal while the process exits
     is not an exception in its clean-up."""
+    _received.clear()
     previous = {signum: signal.getsignal(signum) for signum in STOP_SIGNALS}
     for signum, handler in previous.items():
         if handler is not signal.SIG_IGN:
@@ -35,6 +36,7 @@ def handled():
 
 
 def received():
+    """Whether a stop signal came (since :func:`handled` began)."""
     return bool(_received)
 
 

@@ -278,6 +278,8 @@ def test_sigkill_keeps_the_members_of_finished_chunks(tmp_path):
     while not all(p.exists() for p in first_chunk):
         assert time.time() < deadline and proc.poll() is None, "the first chunk never finished"
         time.sleep(0.01)
+    time.sleep(0.5)  # a fraction of the chunks still to simulate
+    assert proc.poll() is None and not (root / "9" / "metrics.json").exists()
     proc.kill()
     proc.wait(timeout=30)
     for member in (root / "0", root / "1"):
@@ -285,7 +287,7 @@ def test_sigkill_keeps_the_members_of_finished_chunks(tmp_path):
         assert metrics["status"] == "ok" and metrics["t_end"] == pytest.approx(60)
         assert (member / ".hydra" / "config.yaml").read_text()
         assert (member / ".hydra" / "overrides.yaml").read_text().startswith("- gains.Kv=")
-    assert not (root / "9" / "metrics.json").exists()  # killed mid-sweep
+    assert not (root / "9" / "metrics.json").exists()
     assert not (root / "summary.parquet").exists()
 
 
@@ -307,7 +309,7 @@ def test_sigterm_stops_a_sweep_and_its_worker_like_ctrl_c(tmp_path):
     root = tmp_path / "multirun" / "term"
     statuses = [metrics_of(root / str(i))["status"] for i in range(16)]
     assert "interrupted" in statuses and set(statuses) <= {"ok", "interrupted"}, statuses
-    assert "interrupted" in statuses[9:], statuses  # the worker's share (9..15) stopped too
+    assert "interrupted" in statuses[8:], statuses  # the worker's share (8..15) stopped too
     assert len(summary_rows(root)) == 16
     assert "members did not finish" in term.text()
 

@@ -142,6 +142,7 @@ class SweepSummary(Callback):
         if interrupted:
             log.warning("interrupted: %d of %d members did not finish (status 'interrupted')",
                         interrupted, len(rows))
+        if interrupted or interrupts.received():
             sys.exit(interrupts.exit_status())
         if failed:
             sys.exit(1)
