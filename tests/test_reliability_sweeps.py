@@ -295,7 +295,6 @@ WORKER_SWEEP = ["gains.Kv=range(10,26)", "sim.t_final=60", METRICS,
                 "hydra.launcher.chunk_size=1", "hydra.launcher.workers=2"]
 
 
-@pytest.mark.slow
 def test_sigterm_stops_a_sweep_and_its_worker_like_ctrl_c(tmp_path):
     """SIGTERM to a sweep's main process: the main process and its worker stop within a
     segment, every member has a metrics.json (finished or interrupted), the summary counts them,
@@ -314,7 +313,6 @@ def test_sigterm_stops_a_sweep_and_its_worker_like_ctrl_c(tmp_path):
     assert "members did not finish" in term.text()
 
 
-@pytest.mark.slow
 def test_a_worker_dies_with_its_killed_parent(tmp_path):
     proc = subprocess.Popen([str(EXE), "run", "-m", "hydra.sweep.dir=multirun/orphan",
                              *WORKER_SWEEP], cwd=tmp_path, stdout=subprocess.DEVNULL,

@@ -14,7 +14,9 @@ simulation.
    at most ``chunk_size`` members (the last padded, so one executable serves the group): peak
    memory is that of one chunk.
 4. Each member's run folder is written by the same code as a single run: ``.hydra/config.yaml``
-   and ``overrides.yaml``, the sinks, ``metrics.json``.
+   and ``overrides.yaml``, the sinks, ``metrics.json``; as soon as its chunk finishes, so that
+   a killed sweep keeps what it finished. A member failing at any step is recorded as failed
+   with its error, and the others go on.
 
 Sweeps of more than ``large_sweep`` members write only ``metrics.json`` per member unless the
 sweep sets ``record.sinks`` itself. A sweep of at least ``4 * chunk_size`` members per core is
