@@ -324,6 +324,23 @@ def test_a_worker_dies_with_its_killed_parent(tmp_path):
     assert wait_gone(worker), "the worker kept running after its parent was killed"
 
 
+def test_a_stop_signal_while_waiting_for_a_worker_asks_it_to_stop_and_waits_on():
+    from nnfbctl.sweep.batched import _share_result
+
+    class Future:
+        calls = 0
+
+        def result(self):
+            self.calls += 1
+            if self.calls == 1:
+                raise KeyboardInterrupt
+            return "the worker's results"
+
+    stop, future = threading.Event(), Future()
+    assert _share_result(future, stop) == "the worker's results"
+    assert stop.is_set() and future.calls == 2
+
+
 def test_sigterm_stops_a_single_run_like_ctrl_c(tmp_path):
     term = Terminal(["run", "sim.t_final=3000", "record.sinks=[parquet,metrics]",
                      "hydra.run.dir=outputs/term"], tmp_path)
