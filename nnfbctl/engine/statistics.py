@@ -9,8 +9,8 @@ sum of ``Y^T Y`` (times ``dt`` the excitation integral of the PE level, logged a
 as ``regressor_gram``). Every operation broadcasts over trailing axes, so the same code serves
 one run and a batch with members on the last axis.
 
-:func:`from_samples` computes the same sums from logged samples (the adaptive integrator, which
-has no grid); :func:`summarize` turns either into metrics.
+:func:`from_samples` computes the same sums from samples at the grid points (the adaptive
+integrator, whose own steps are off the grid); :func:`summarize` turns either into metrics.
 """
 
 import math
@@ -47,6 +47,13 @@ def initial(signals):
 def _gram(Y):
     """``Y^T Y`` of an ``(n, p, ...)`` regressor, trailing axes kept."""
     return jnp.sum(Y[:, :, None, ...] * Y[:, None, :, ...], axis=0)
+
+
+def gram_before(Y):
+    """``sum_{j < i} Y_j^T Y_j`` at every sample ``i`` of a regressor series ``(samples, n, p)``:
+    the ``regressor_gram`` a fixed-step run logs."""
+    per_sample = np.einsum("tki,tkj->tij", Y, Y)
+    return np.concatenate([np.zeros_like(per_sample[:1]), np.cumsum(per_sample, axis=0)[:-1]])
 
 
 def logged(acc):
@@ -87,10 +94,11 @@ def window_start(t_final, dt, final_window):
     return max(0, math.ceil((t_final - final_window) / dt - 1e-9))
 
 
-def from_samples(t, signals, final_window):
-    """The sums over logged samples at times ``t`` (``signals`` nested by role)."""
+def from_samples(t, signals, t_final, final_window):
+    """The sums over the samples at the grid times ``t`` (``signals`` nested by role), for a
+    run solved off the grid (the adaptive integrator)."""
     e, u = (np.asarray(x) for x in _tracking_and_input(signals))
-    final = t >= t[-1] - final_window - 1e-12 if len(t) else np.zeros(0, bool)
+    final = t >= t_final - final_window - 1e-12
     return {
         "count": float(len(t)), "e2": np.sum(e * e, axis=0), "u2": np.sum(u * u, axis=0),
         "count_final": float(final.sum()), "e2_final": np.sum(e[final] ** 2, axis=0),

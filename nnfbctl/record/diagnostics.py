@@ -4,33 +4,21 @@ Persistence of excitation (000): ``pe_level(t) = lambda_min( int_{t-T}^{t} Y^T Y
 regressor ``Y`` of the adaptive controllers, over sliding windows of length
 ``T = record.pe_window`` (the whole run so far while ``t < T``). The integral is the run's
 ``regressor_gram`` (the sum of ``Y^T Y`` over the integrator's grid points before each sample,
-times ``dt``), so the level does not depend on the logging rate; for the adaptive integrator it
-is built from the logged regressor by the rectangle rule at the logging interval. The raw
-regressor and the sums are dropped after use.
+times ``dt``), so the level does not depend on the logging rate. The raw regressor and the sums
+are dropped after use.
 """
 
 import numpy as np
 
 
-def _gram_sums(traj):
-    """Cumulative ``int_0^t Y^T Y dt`` at every sample."""
-    Y = traj.signals.pop("regressor", None)
-    traj.roles.pop("regressor", None)
-    gram = traj.signals.pop("regressor_gram", None)
-    traj.roles.pop("regressor_gram", None)
-    if gram is not None:
-        return gram * traj.info["dt"]
-    if Y is None or traj.n_samples < 2:
-        return None
-    step = traj.t[1] - traj.t[0]
-    per_sample = np.einsum("tki,tkj->tij", Y, Y) * step
-    return np.concatenate([np.zeros_like(per_sample[:1]), np.cumsum(per_sample, axis=0)[:-1]])
-
-
 def add_pe_level(traj, window):
-    cumulative = _gram_sums(traj)
-    if cumulative is None or traj.n_samples < 2:
+    for name in ("regressor", "regressor_gram"):
+        traj.roles.pop(name, None)
+    traj.signals.pop("regressor", None)
+    gram = traj.signals.pop("regressor_gram", None)
+    if gram is None or traj.n_samples < 2:
         return traj
+    cumulative = gram * traj.info["dt"]
     step = traj.t[1] - traj.t[0]
     lag = max(1, int(round(window / step)))
     lower = np.maximum(np.arange(len(cumulative)) - lag, 0)

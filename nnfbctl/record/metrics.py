@@ -5,7 +5,6 @@ import json
 import numpy as np
 
 from nnfbctl.engine import statistics
-from nnfbctl.engine.closed_loop import ROLES
 from nnfbctl.record.atomic import atomic_path
 from nnfbctl.record.diagnostics import pe_metrics
 
@@ -13,20 +12,15 @@ from nnfbctl.record.diagnostics import pe_metrics
 def compute_metrics(traj, final_window):
     """Per-component RMS of ``e`` over the run and over the last ``final_window`` seconds, max
     |e| in that window (the whole run if it is shorter), RMS of the input and the largest value
-    of every ``*_norm`` signal, all at the integrator's rate (:mod:`nnfbctl.engine.statistics`;
-    from the logged samples for the adaptive integrator); the final value of every ``*_norm``
+    of every ``*_norm`` signal, all at the integrator's rate (:mod:`nnfbctl.engine.statistics`);
+    the final value of every ``*_norm``
     and ``*_hat`` signal, the Lyapunov function's first and last value, PE level, status."""
     m = {"status": traj.status, "t_end": float(traj.t[-1]) if traj.n_samples else 0.0,
          "final_window": final_window}
     if traj.t_diverged is not None:
         m["t_diverged"] = traj.t_diverged
     if traj.n_samples:
-        sums = traj.statistics
-        if sums is None:
-            nested = {role: {name: traj[name] for name in traj.by_role(role)}
-                      for role in ROLES}
-            sums = statistics.from_samples(traj.t, nested, final_window)
-        m.update(statistics.summarize(sums, traj.input_name))
+        m.update(statistics.summarize(traj.statistics, traj.input_name))
         for name, values in traj.signals.items():
             if name.endswith("_norm"):
                 m[f"final_{name}"] = float(values[-1])
