@@ -39,6 +39,8 @@ hydra:
   job:
     chdir: false
   callbacks:
+    run_folder:
+      _target_: nnfbctl.run_folder.RunFolder
     sweep_summary:
       _target_: nnfbctl.sweep.summary.SweepSummary
   job_logging:

@@ -1,31 +1,26 @@
 """``nnfb run``: the Hydra application."""
 
 import logging
-import shutil
 import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.core.plugins import Plugins
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
 from nnfbctl.config.schema import register
-from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
-from nnfbctl.record.metrics import write_metrics
+from nnfbctl.run_folder import undo_run
 from nnfbctl.sweep.batched import validate_representatives
+from nnfbctl.sweep.summary import listing_members
 
 register()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
+Plugins.instantiate_launcher = listing_members(Plugins.instantiate_launcher)
 log = logging.getLogger("nnfb")
-
-
-def discard_if_empty(out_dir):
-    """A refused run leaves no folder behind (it holds nothing but Hydra's own files)."""
-    if out_dir.is_dir() and {p.name for p in out_dir.iterdir()} <= {".hydra", "app.log"}:
-        shutil.rmtree(out_dir)
 
 
 def run_member(run, out_dir):
@@ -35,8 +30,9 @@ def run_member(run, out_dir):
     except Exception as ex:  # noqa: BLE001 - recorded, reported, and the sweep continues
         message = one_line(ex)
         log.error("member %s failed: %s", out_dir, message)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_metrics(out_dir / "metrics.json", {"status": "failed", "error": message})
+        from nnfbctl.runner import write_status
+
+        write_status(out_dir, {"status": "failed", "error": message})
         return {"status": "failed"}
 
 
@@ -51,13 +47,14 @@ def task(cfg):
         return run_experiment(cfg, out_dir, choices=choices)
 
     def run_single():
+        """A run refused or failing leaves its folder as it found it."""
         try:
             return run()
-        except ConfigError:
-            discard_if_empty(out_dir)
+        except Exception:
+            undo_run()
             raise
         except KeyboardInterrupt:  # before the simulation started: nothing to keep
-            discard_if_empty(out_dir)
+            undo_run()
             print("nnfb: interrupted before the simulation started; nothing written",
                   file=sys.stderr)
             sys.exit(130)

@@ -8,23 +8,47 @@ from hydra.errors import HydraException, MissingConfigException
 from omegaconf.errors import OmegaConfBaseException
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.paths import display_path
+from nnfbctl.record.atomic import WriteError
 
 NOISE = re.compile(r"^\s*(full_key|object_type|reference_type|Config search path|\t|provider=|"
                    r"path=|Set the environment variable)")
 
 
-def _innermost_config_error(ex):
+def _in_chain(ex, kind, implicit=True):
+    """The first exception of type ``kind`` in ``ex`` and the exceptions it was raised from
+    (``raise ... from``; with ``implicit``, also those it was raised while handling)."""
     while ex is not None:
-        if isinstance(ex, ConfigError):
+        if isinstance(ex, kind):
             return ex
-        ex = ex.__cause__ or ex.__context__
+        ex = ex.__cause__ or (ex.__context__ if implicit else None)
     return None
 
 
+def _io_error(ex):
+    return _in_chain(ex, OSError, implicit=False)
+
+
+def _io_error_line(ex):
+    if isinstance(ex, WriteError):
+        return str(ex)
+    if ex.filename:
+        return f"I/O error on {display_path(ex.filename)}: {ex.strerror or ex}"
+    return f"I/O error: {ex}"
+
+
+def exit_code(ex):
+    """1 for an I/O error, 2 for anything else (a refused config)."""
+    return 1 if _in_chain(ex, ConfigError) is None and _io_error(ex) else 2
+
+
 def one_line(ex):
-    config_error = _innermost_config_error(ex)
+    config_error = _in_chain(ex, ConfigError)
     if config_error is not None:
         return str(config_error)
+    io_error = _io_error(ex)
+    if io_error is not None:
+        return _io_error_line(io_error)
     if isinstance(ex, MissingConfigException) and ex.options is not None:
         missing = (ex.missing_cfg_file or "").replace("/", "=", 1)
         return f"{missing}: no such option; available: {', '.join(sorted(ex.options))}"
@@ -54,14 +78,14 @@ def full_error_wanted():
 
 
 def run_and_report(func):
-    """Replacement for Hydra's reporter: a one-line message and exit code 2."""
+    """Replacement for Hydra's reporter: a one-line message and :func:`exit_code`."""
     try:
         return func()
     except Exception as ex:  # noqa: BLE001 - every failure becomes one line
         if full_error_wanted():
             raise
         print(f"nnfb: error: {one_line(ex)}", file=sys.stderr)
-        sys.exit(2)
+        sys.exit(exit_code(ex))
 
 
 def install():

@@ -7,7 +7,9 @@ from pathlib import Path
 
 from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.engine.simulate import simulate
+from nnfbctl.paths import display_path
 from nnfbctl.progress import progress_bar
+from nnfbctl.record.atomic import FileSet
 from nnfbctl.record.diagnostics import add_pe_level
 from nnfbctl.record.metrics import compute_metrics, write_metrics
 from nnfbctl.record.versions import versions
@@ -28,8 +30,18 @@ def run_simulation(setup):
                     progress=progress_bar("simulating", sim["progress"]))
 
 
+SINK_FILES = {"parquet": "timeseries.parquet", "rerun": "recording.rrd", "metrics": "metrics.json"}
+
+
+def _run_files(out_dir):
+    """The files of ``out_dir`` that a run's outputs replace: every sink file, so that none of an
+    earlier run in the same folder is left beside this run's."""
+    return FileSet(replaces=[out_dir / name for name in SINK_FILES.values()])
+
+
 def write_outputs(out_dir, traj, setup, config_yaml, choices):
-    """Write the configured sinks into ``out_dir``; return the metrics."""
+    """Write the configured sinks into ``out_dir``, all renamed into place together once each
+    is confirmed complete; return the metrics."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     add_pe_level(traj, setup.record["pe_window"])
@@ -39,33 +51,35 @@ def write_outputs(out_dir, traj, setup, config_yaml, choices):
         metrics.update(setup.controller.report(setup.plant, setup.reference,
                                                setup.sim["t_final"]))
     sinks = setup.record["sinks"]
-    if "parquet" in sinks:
-        from nnfbctl.record.parquet import write_timeseries
+    with _run_files(out_dir) as files:
+        if "parquet" in sinks:
+            from nnfbctl.record.parquet import write_timeseries
 
-        write_timeseries(out_dir / "timeseries.parquet", traj, config_yaml, versions())
-    if "rerun" in sinks and traj.n_samples:
-        from nnfbctl.record.rerun_recording import write_recording
+            write_timeseries(out_dir / SINK_FILES["parquet"], traj, config_yaml, versions(),
+                             files)
+        if "rerun" in sinks and traj.n_samples:
+            from nnfbctl.record.rerun_recording import write_recording
 
-        write_recording(out_dir / "recording.rrd", traj, setup.plant, config_yaml,
-                        recording_id=out_dir.name)
-    if "metrics" in sinks:
-        write_metrics(out_dir / "metrics.json", metrics)
+            write_recording(out_dir / SINK_FILES["rerun"], traj, setup.plant, config_yaml,
+                            recording_id=out_dir.name, files=files)
+        if "metrics" in sinks:
+            write_metrics(out_dir / SINK_FILES["metrics"], metrics, files)
     return metrics
 
 
-def _relative(path):
-    path = Path(path)
-    try:
-        return path.relative_to(Path.cwd())
-    except ValueError:
-        return path
+def write_status(out_dir, metrics):
+    """A run folder holding only ``metrics.json`` (a member that failed or did not run)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with _run_files(out_dir) as files:
+        write_metrics(out_dir / SINK_FILES["metrics"], metrics, files)
 
 
 def report(out_dir, metrics):
     status = metrics["status"]
     joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
     finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
-    log.info("run folder: %s", _relative(out_dir))
+    log.info("run folder: %s", display_path(out_dir))
     window = min(metrics["final_window"], metrics["t_end"])
     log.info("status: %s   RMS e over the last %.3g s: [%s]   compile %.2f s, simulate %.3f s",
              status, window, finals, metrics["compile_seconds"],

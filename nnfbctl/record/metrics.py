@@ -50,6 +50,15 @@ def compute_metrics(traj, final_window):
     return m
 
 
-def write_metrics(path, metrics):
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(metrics, indent=2, sort_keys=False) + "\n")
+def write_metrics(path, metrics, files=None):
+    """Write ``metrics.json``, confirmed by reading it back (see
+    :func:`~nnfbctl.record.atomic.atomic_path` for ``files``)."""
+    text = json.dumps(metrics, indent=2, sort_keys=False) + "\n"
+
+    def verify(tmp):
+        found = tmp.read_text()
+        if found != text:
+            raise ValueError(f"{len(found)} of {len(text)} characters")
+
+    with atomic_path(path, verify, files) as tmp:
+        tmp.write_text(text)

@@ -9,7 +9,22 @@ import pyarrow.parquet as pq
 from nnfbctl.record.atomic import atomic_path
 
 
-def write_timeseries(path, traj, config_yaml, versions):
+def write_table(path, table, files=None):
+    """Write ``table`` to the Parquet file ``path``, confirmed by reading its footer back: the
+    same rows and columns (see :func:`~nnfbctl.record.atomic.atomic_path` for ``files``)."""
+
+    def verify(tmp):
+        footer = pq.ParquetFile(tmp)
+        found = (footer.metadata.num_rows, footer.schema_arrow.names)
+        if found != (table.num_rows, table.schema.names):
+            raise ValueError(f"{found[0]} rows, {len(found[1])} columns of {table.num_rows}, "
+                             f"{table.num_columns}")
+
+    with atomic_path(path, verify, files) as tmp:
+        pq.write_table(table, tmp)
+
+
+def write_timeseries(path, traj, config_yaml, versions, files=None):
     table = pa.table(traj.columns())
     metadata = {
         b"nnfb.config": config_yaml.encode(),
@@ -17,5 +32,4 @@ def write_timeseries(path, traj, config_yaml, versions):
         b"nnfb.status": traj.status.encode(),
     }
     table = table.replace_schema_metadata({**(table.schema.metadata or {}), **metadata})
-    with atomic_path(path) as tmp:
-        pq.write_table(table, tmp)
+    write_table(path, table, files)

@@ -1,19 +1,26 @@
 """``summary.parquet`` of a sweep: one row per member with its overrides as typed columns, its
 metrics, status and folder; written by a Hydra callback at the end of every multirun and read by
-``nnfb summary``."""
+``nnfb summary``.
+
+The members are the folders that the launches of the latest multirun in the sweep folder
+returned, listed in ``.nnfb-members`` as each launch returns: a sweep folder used again keeps
+the member folders of the earlier sweep that the new one does not overwrite, and they are not
+the new sweep's."""
 
 import json
 import logging
+import os
 import sys
 from pathlib import Path
 
 import yaml
 from hydra.experimental.callback import Callback
 
-from nnfbctl.record.atomic import atomic_path
+from nnfbctl.run_folder import FolderLock
 
 log = logging.getLogger("nnfb")
 SUMMARY = "summary.parquet"
+MEMBER_LIST = ".nnfb-members"  # folders of the latest sweep, relative to its folder, one a line
 
 
 def _flatten(prefix, value, out):
@@ -35,16 +42,66 @@ def read_overrides(member):
     return out
 
 
-def members(sweep_dir):
+def job_folder(job_return):
+    """The run folder of a job a launcher returned (its working dir is the folder only when
+    Hydra changed into it)."""
+    if job_return.hydra_cfg is not None:
+        return Path(job_return.hydra_cfg.hydra.runtime.output_dir)
+    return Path(job_return.working_dir)
+
+
+def start_sweep(sweep_dir):
+    """Make ``sweep_dir`` the new sweep's: an empty member list, no summary of an earlier one."""
     sweep_dir = Path(sweep_dir)
+    (sweep_dir / SUMMARY).unlink(missing_ok=True)
+    (sweep_dir / MEMBER_LIST).write_text("")
+
+
+def list_members(sweep_dir, folders):
+    """Add ``folders`` to the member list of ``sweep_dir``."""
+    sweep_dir = Path(sweep_dir).resolve()
+    with open(sweep_dir / MEMBER_LIST, "a") as out:
+        out.writelines(f"{os.path.relpath(Path(f).resolve(), sweep_dir)}\n" for f in folders)
+
+
+def listing_members(instantiate_launcher):
+    """Wrap Hydra's ``Plugins.instantiate_launcher`` so that each launch of every launcher lists
+    the folders of the jobs it returns (the callbacks at the end of a multirun do not see
+    them)."""
+
+    def instantiate(self, hydra_context, task_function, config):
+        launcher = instantiate_launcher(self, hydra_context=hydra_context,
+                                        task_function=task_function, config=config)
+        launch = launcher.launch
+
+        def launch_and_list(job_overrides, initial_job_idx):
+            returns = launch(job_overrides, initial_job_idx)
+            list_members(config.hydra.sweep.dir, [job_folder(r) for r in returns])
+            return returns
+
+        launcher.launch = launch_and_list
+        return launcher
+
+    return instantiate
+
+
+def members(sweep_dir):
+    """The member folders of the latest sweep in ``sweep_dir``: those of its member list, or
+    (a sweep folder without one) every folder holding Hydra's ``.hydra``."""
+    sweep_dir = Path(sweep_dir)
+    listed = sweep_dir / MEMBER_LIST
+    if listed.exists():
+        names = dict.fromkeys(line for line in listed.read_text().splitlines() if line)
+        return [sweep_dir / name for name in names]
     found = [p for p in sweep_dir.iterdir() if (p / ".hydra").is_dir()]
     return sorted(found, key=lambda p: (len(p.name), p.name))
 
 
-def collect(sweep_dir):
-    """Rows of the sweep, one dict per member (a member without metrics is ``failed``)."""
+def collect(folders):
+    """Rows of the sweep, one dict per member folder (a member without metrics is
+    ``failed``)."""
     rows = []
-    for member in members(sweep_dir):
+    for member in folders:
         row = dict(read_overrides(member))
         metrics_path = member / "metrics.json"
         metrics = json.loads(metrics_path.read_text()) if metrics_path.exists() else {}
@@ -85,24 +142,31 @@ def to_table(rows):
     return pa.table(columns)
 
 
-def write_summary(sweep_dir):
-    import pyarrow.parquet as pq
+def write_summary(sweep_dir, folders=None):
+    """Write ``summary.parquet`` of the member ``folders`` (default: :func:`members`)."""
+    from nnfbctl.record.parquet import write_table
 
-    rows = collect(sweep_dir)
+    rows = collect(members(sweep_dir) if folders is None else folders)
     if not rows:
         return None, []
     path = Path(sweep_dir) / SUMMARY
-    with atomic_path(path) as tmp:
-        pq.write_table(to_table(rows), tmp)
+    write_table(path, to_table(rows))
     return path, rows
 
 
 class SweepSummary(Callback):
-    """Writes the summary when a multirun ends; exits with 130 if the sweep was interrupted,
-    else with 1 if a member failed."""
+    """Locks the sweep folder while the multirun runs and writes the summary when it ends;
+    exits with 130 if the sweep was interrupted, else with 1 if a member failed."""
+
+    def on_multirun_start(self, config, **kwargs):
+        self.lock = FolderLock(config.hydra.sweep.dir, "hydra.sweep.dir").acquire()
+        start_sweep(config.hydra.sweep.dir)
 
     def on_multirun_end(self, config, **kwargs):
-        path, rows = write_summary(config.hydra.sweep.dir)
+        try:
+            path, rows = write_summary(config.hydra.sweep.dir)
+        finally:
+            self.lock.release()
         if path is None:
             return
         statuses = [row["status"] for row in rows]

@@ -1,0 +1,123 @@
+"""The folder a run writes into: locked while the run uses it (two runs in one folder would mix
+their files), and put back as the run found it when the run is refused or fails."""
+
+import atexit
+import fcntl
+import os
+from pathlib import Path
+
+from hydra.experimental.callback import Callback
+
+from nnfbctl.errors import ConfigError
+from nnfbctl.paths import display_path
+
+LOCK = ".nnfb.lock"
+HYDRA_FILES = ("config.yaml", "hydra.yaml", "overrides.yaml")  # what Hydra writes per job
+
+
+class FolderLock:
+    """An exclusive ``flock`` on the file ``LOCK`` in ``folder``, held until :meth:`release` or
+    the end of the process; the file holds the holder's pid and is removed on release (a file
+    left by a killed run holds no lock and is taken over). ``key`` names the folder's config key
+    in the refusal."""
+
+    def __init__(self, folder, key):
+        self.folder, self.key = Path(folder), key
+        self.path = self.folder / LOCK
+        self.fd = None
+
+    def acquire(self):
+        self.folder.mkdir(parents=True, exist_ok=True)
+        while self.fd is None:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.read(fd, 64).decode(errors="replace").strip() or "unknown"
+                os.close(fd)
+                raise ConfigError(self.key, f"{display_path(self.folder)} is in use by another "
+                                  f"nnfb run (pid {holder})") from None
+            if self._is_the_file(fd):
+                self.fd = fd
+            else:  # the holder released and removed it between our open and flock
+                os.close(fd)
+        os.ftruncate(self.fd, 0)
+        os.write(self.fd, f"{os.getpid()}\n".encode())
+        atexit.register(self.release)
+        return self
+
+    def _is_the_file(self, fd):
+        try:
+            return os.path.samestat(os.stat(self.path), os.fstat(fd))
+        except FileNotFoundError:
+            return False
+
+    def release(self):
+        if self.fd is None:
+            return
+        if self._is_the_file(self.fd):
+            self.path.unlink()
+        os.close(self.fd)
+        self.fd = None
+
+
+def _missing_dirs(path):
+    """``path`` and those of its parents that do not exist, deepest first."""
+    missing = []
+    for folder in [path, *path.parents]:
+        if folder.exists():
+            break
+        missing.append(folder)
+    return missing
+
+
+class ClaimedFolder:
+    """A single run's folder as found before Hydra wrote into it, and locked."""
+
+    def __init__(self, config):
+        self.folder = Path(str(config.hydra.run.dir))
+        hydra_dir = self.folder / str(config.hydra.output_subdir or "")
+        self.new_dirs = _missing_dirs(hydra_dir)
+        files = [self.folder / f"{config.hydra.job.name}.log"]
+        if config.hydra.output_subdir is not None:
+            files += [hydra_dir / name for name in HYDRA_FILES]
+        self.saved = {path: path.read_bytes() if path.is_file() else None for path in files}
+        self.lock = FolderLock(self.folder, "hydra.run.dir").acquire()
+
+    def undo(self):
+        """Put the folder back as it was found: Hydra's files restored (or removed if the run
+        wrote them first) and the folders the run created removed unless something else was
+        put in them. The run's own outputs are never left (see ``FileSet``)."""
+        self.lock.release()
+        for path, content in self.saved.items():
+            if content is None:
+                path.unlink(missing_ok=True)
+            else:
+                path.write_bytes(content)
+        for folder in self.new_dirs:
+            try:
+                folder.rmdir()
+            except OSError:  # not empty: the rest is not only this run's
+                break
+
+
+_claimed = None  # the folder of the single run of this process, once Hydra starts it
+
+
+class RunFolder(Callback):
+    """Hydra callback: claims a single run's folder before Hydra writes into it, and releases
+    it when the run ends."""
+
+    def on_run_start(self, config, **kwargs):
+        global _claimed
+        _claimed = ClaimedFolder(config)
+
+    def on_run_end(self, config, **kwargs):
+        if _claimed is not None:
+            _claimed.lock.release()
+
+
+def undo_run():
+    """Put the folder of this process's single run back as it was found (a refused run)."""
+    if _claimed is not None:
+        _claimed.undo()
