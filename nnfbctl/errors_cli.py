@@ -1,8 +1,10 @@
 """One-line error reports for the command line (the traceback with ``HYDRA_FULL_ERROR=1``)."""
 
+import functools
 import os
 import re
 import sys
+import traceback
 
 from hydra.errors import HydraException, MissingConfigException
 from omegaconf.errors import OmegaConfBaseException
@@ -26,7 +28,8 @@ def _in_chain(ex, kind, implicit=True):
 
 
 def _io_error(ex):
-    return _in_chain(ex, OSError, implicit=False)
+    io_error = _in_chain(ex, OSError, implicit=False)
+    return None if isinstance(io_error, HydraException) else io_error  # a missing config is one
 
 
 def _io_error_line(ex):
@@ -86,6 +89,24 @@ def run_and_report(func):
             raise
         print(f"nnfb: error: {one_line(ex)}", file=sys.stderr)
         sys.exit(exit_code(ex))
+
+
+def exits_on_error(method):
+    """For a method of a Hydra callback, whose exceptions Hydra turns into warnings before going
+    on: the command stops with the one-line report and :func:`exit_code` instead."""
+
+    @functools.wraps(method)
+    def reporting(*args, **kwargs):
+        try:
+            return method(*args, **kwargs)
+        except Exception as ex:  # noqa: BLE001 - every failure becomes one line
+            if full_error_wanted():
+                traceback.print_exc()
+            else:
+                print(f"nnfb: error: {one_line(ex)}", file=sys.stderr)
+            sys.exit(exit_code(ex))
+
+    return reporting
 
 
 def install():

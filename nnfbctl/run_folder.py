@@ -9,6 +9,7 @@ from pathlib import Path
 from hydra.experimental.callback import Callback
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.errors_cli import exits_on_error
 from nnfbctl.paths import display_path
 
 LOCK = ".nnfb.lock"
@@ -108,6 +109,7 @@ class RunFolder(Callback):
     """Hydra callback: claims a single run's folder before Hydra writes into it, and releases
     it when the run ends."""
 
+    @exits_on_error
     def on_run_start(self, config, **kwargs):
         global _claimed
         _claimed = ClaimedFolder(config)

@@ -16,6 +16,7 @@ from pathlib import Path
 import yaml
 from hydra.experimental.callback import Callback
 
+from nnfbctl.errors_cli import exits_on_error
 from nnfbctl.run_folder import FolderLock
 
 log = logging.getLogger("nnfb")
@@ -158,10 +159,12 @@ class SweepSummary(Callback):
     """Locks the sweep folder while the multirun runs and writes the summary when it ends;
     exits with 130 if the sweep was interrupted, else with 1 if a member failed."""
 
+    @exits_on_error
     def on_multirun_start(self, config, **kwargs):
         self.lock = FolderLock(config.hydra.sweep.dir, "hydra.sweep.dir").acquire()
         start_sweep(config.hydra.sweep.dir)
 
+    @exits_on_error
     def on_multirun_end(self, config, **kwargs):
         try:
             path, rows = write_summary(config.hydra.sweep.dir)

@@ -1,0 +1,276 @@
+"""I/O reliability from the command line: a file under its final name is complete (a full disk,
+a writer leaving a truncated file), a refused or failing run leaves a folder as it found it,
+two runs never share a folder, and a sweep folder used again summarizes the new sweep only."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+from conftest import nnfb
+
+SINK_FILES = ("timeseries.parquet", "recording.rrd", "metrics.json")
+SHORT = ("sim.t_final=0.2",)
+
+# Runs ``nnfb run ARGS`` with a fault in the file named TARGET, applied where its sink's check
+# reads it back: FAULT ``truncate`` cuts the file to half (a writer that silently stopped),
+# ``enospc`` raises the error of a full disk.
+FAULTY_NNFB = """
+import errno
+import sys
+from pathlib import Path
+
+import nnfbctl.record.atomic as atomic
+
+target, fault = sys.argv[1], sys.argv[2]
+atomic_path = atomic.atomic_path
+
+
+def with_fault(verify):
+    def check(tmp):
+        if fault == "truncate":
+            with open(tmp, "r+b") as f:
+                f.truncate(tmp.stat().st_size // 2)
+        else:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        verify(tmp)
+    return check
+
+
+def faulty_atomic_path(path, verify=None, files=None):
+    if files is not None and Path(path).name == target:
+        verify = with_fault(verify)
+    return atomic_path(path, verify, files)
+
+
+atomic.atomic_path = faulty_atomic_path
+from nnfbctl.cli import main
+
+sys.exit(main(["run", *sys.argv[3:]]))
+"""
+
+
+def faulty_nnfb(target, fault, *args, cwd):
+    driver = Path(cwd) / "faulty_nnfb.py"
+    driver.write_text(FAULTY_NNFB)
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run([sys.executable, str(driver), target, fault, *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def error_line(result):
+    """The one line of stderr, which must start with ``nnfb: error: ``."""
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("nnfb: error: "), result.stderr
+    return lines[0].removeprefix("nnfb: error: ")
+
+
+def temporary_files(root):
+    return [p for p in Path(root).rglob("*") if ".tmp-" in p.name]
+
+
+def snapshot(folder):
+    return {str(p.relative_to(folder)): p.read_bytes()
+            for p in sorted(Path(folder).rglob("*")) if p.is_file()}
+
+
+# -- a file under its final name is complete ---------------------------------------------------
+
+@pytest.mark.parametrize("target,fault", [
+    ("timeseries.parquet", "truncate"), ("recording.rrd", "truncate"),
+    ("metrics.json", "truncate"), ("recording.rrd", "enospc")])
+def test_a_sink_not_confirmed_fails_the_run_and_leaves_nothing(tmp_path, target, fault):
+    result = faulty_nnfb(target, fault, *SHORT, "hydra.run.dir=run", cwd=tmp_path)
+    assert result.returncode == 1, result.stderr
+    reason = "No space left on device" if fault == "enospc" else "incomplete when read back ("
+    assert error_line(result).startswith(f"cannot write {target} in run: {reason}")
+    assert not (tmp_path / "run").exists()  # created by the run: removed, sinks and all
+    assert not temporary_files(tmp_path)
+
+
+def test_a_summary_not_confirmed_fails_the_sweep(tmp_path):
+    result = faulty_nnfb("summary.parquet", "truncate", "-m", "controller=pd,nn", *SHORT,
+                         "record.sinks=[metrics]", "hydra.sweep.dir=multirun/s", cwd=tmp_path)
+    assert result.returncode == 1, result.stderr
+    assert error_line(result).startswith(
+        "cannot write summary.parquet in multirun/s: incomplete when read back (")
+    root = tmp_path / "multirun" / "s"
+    assert not (root / "summary.parquet").exists() and not temporary_files(tmp_path)
+    assert all(json.loads((root / m / "metrics.json").read_text())["status"] == "ok"
+               for m in ("0", "1"))
+    assert not (root / ".nnfb.lock").exists()
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 160 KB tmpfs: room for Hydra's files and a short run's Parquet file, not for its
+    recording."""
+    mount = tmp_path / "disk"
+    mount.mkdir()
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=160k", "tmpfs", str(mount)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
+    yield mount
+    subprocess.run(["umount", str(mount)], check=True)
+
+
+@pytest.mark.parametrize("args,target", [
+    (("sim.t_final=4",), "recording.rrd"),  # 69 KB of Parquet fit, 218 KB of recording do not
+    (("sim.t_final=20", "record.sinks=[parquet,metrics]"), "timeseries.parquet"),  # 320 KB
+])
+def test_a_full_disk_fails_the_run_with_one_line_and_no_file(tmp_path, small_disk, args, target):
+    mine = small_disk / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("the user's\n")
+    for folder in ("new", "mine"):
+        result = nnfb("run", *args, f"hydra.run.dir=disk/{folder}", cwd=tmp_path)
+        assert result.returncode == 1, result.stderr
+        assert error_line(result) == (f"cannot write {target} in disk/{folder}: "
+                                      "No space left on device")
+        assert not temporary_files(small_disk)
+    assert not (small_disk / "new").exists()
+    assert snapshot(mine) == {"notes.txt": b"the user's\n"}
+    result = nnfb("run", *SHORT, "record.sinks=[metrics]", "hydra.run.dir=disk/mine",
+                  cwd=tmp_path)  # the space is free again: a run that fits is written
+    assert result.returncode == 0, result.stderr
+    assert json.loads((mine / "metrics.json").read_text())["status"] == "ok"
+
+
+def test_other_io_errors_read_as_such(tmp_path):
+    (tmp_path / "afile").write_text("")
+    result = nnfb("run", *SHORT, "hydra.run.dir=afile/run", cwd=tmp_path)
+    assert result.returncode == 1
+    assert error_line(result) == "I/O error on afile/run: Not a directory"
+
+
+# -- a run leaves a folder it did not create as it was -----------------------------------------
+
+def test_a_refused_run_keeps_a_folder_it_did_not_create_and_the_user_files(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me\n")
+    result = nnfb("run", "plant.m1=-1", "hydra.run.dir=mine", cwd=tmp_path)
+    assert result.returncode == 2
+    assert error_line(result).startswith("plant.m1: must be > 0")
+    assert snapshot(mine) == {"notes.txt": b"keep me\n"}
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]  # no .hydra, no lock
+
+
+def test_a_refused_run_removes_the_folders_it_created(tmp_path):
+    result = nnfb("run", "plant.m1=-1", "hydra.run.dir=new/deeper/run", cwd=tmp_path)
+    assert result.returncode == 2
+    assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("failure", ["refused", "write fails"])
+def test_a_failing_run_into_a_finished_run_leaves_it_as_it_was(tmp_path, failure):
+    first = nnfb("run", *SHORT, "hydra.run.dir=run", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    before = snapshot(tmp_path / "run")
+    assert set(SINK_FILES) <= set(before) and ".hydra/config.yaml" in before
+    if failure == "refused":
+        second = nnfb("run", *SHORT, "plant.m1=-1", "hydra.run.dir=run", cwd=tmp_path)
+        assert second.returncode == 2
+    else:  # the last sink fails after the others were written under temporary names
+        second = faulty_nnfb("metrics.json", "truncate", "sim.t_final=0.3", "gains.Kv=30",
+                             "hydra.run.dir=run", cwd=tmp_path)
+        assert second.returncode == 1
+    error_line(second)
+    assert snapshot(tmp_path / "run") == before
+
+
+def test_a_run_into_a_finished_run_replaces_all_its_outputs(tmp_path):
+    first = nnfb("run", "sim.t_final=0.4", "hydra.run.dir=run", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    run = tmp_path / "run"
+    (run / ".nnfb.lock").write_text("999999\n")  # left by a killed run: holds no lock
+    second = nnfb("run", *SHORT, "record.sinks=[metrics]", "hydra.run.dir=run", cwd=tmp_path)
+    assert second.returncode == 0, second.stderr
+    assert sorted(p.name for p in run.iterdir()) == [".hydra", "app.log", "metrics.json"]
+    assert json.loads((run / "metrics.json").read_text())["t_end"] == pytest.approx(0.2)
+    assert "sim.t_final=0.2" in (run / ".hydra" / "overrides.yaml").read_text()
+
+
+# -- one run per folder ------------------------------------------------------------------------
+
+def test_a_second_run_into_a_folder_in_use_is_refused_and_touches_nothing(tmp_path):
+    exe = Path(sys.executable).with_name("nnfb")
+    first = subprocess.Popen([str(exe), "run", "sim.t_final=3000", "record.sinks=[metrics]",
+                              "hydra.run.dir=outputs/x"], cwd=tmp_path, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    run = tmp_path / "outputs" / "x"
+    try:
+        deadline = time.time() + 120
+        while not (run / ".hydra" / "overrides.yaml").exists() and time.time() < deadline:
+            time.sleep(0.1)
+        assert (run / ".nnfb.lock").read_text() == f"{first.pid}\n"
+        before = snapshot(run / ".hydra")
+        second = nnfb("run", "gains.Kv=30", "hydra.run.dir=outputs/x", cwd=tmp_path)
+        assert second.returncode == 2
+        assert error_line(second) == (f"hydra.run.dir: outputs/x is in use by another nnfb run "
+                                      f"(pid {first.pid})")
+        assert snapshot(run / ".hydra") == before
+    finally:
+        first.send_signal(signal.SIGINT)
+        out, _ = first.communicate(timeout=120)
+    assert first.returncode == 130, out
+    assert not (run / ".nnfb.lock").exists()
+
+
+def test_a_sweep_into_a_folder_in_use_is_refused(tmp_path):
+    from nnfbctl.run_folder import FolderLock
+
+    root = tmp_path / "multirun" / "s"
+    lock = FolderLock(root, "hydra.sweep.dir").acquire()
+    try:
+        result = nnfb("run", "-m", "controller=pd,nn", *SHORT, "hydra.sweep.dir=multirun/s",
+                      cwd=tmp_path)
+    finally:
+        lock.release()
+    assert result.returncode == 2
+    assert error_line(result) == (f"hydra.sweep.dir: multirun/s is in use by another nnfb run "
+                                  f"(pid {os.getpid()})")
+    assert list(root.iterdir()) == []
+
+
+# -- a sweep folder used again -----------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def earlier_sweep(tmp_path_factory):
+    """A finished sweep of four members, 0-3, to be used again."""
+    cwd = tmp_path_factory.mktemp("earlier")
+    result = nnfb("run", "-m", "controller=pd,nn", "gains.Kv=10,20", *SHORT,
+                  "record.sinks=[metrics]", "hydra.sweep.dir=multirun/s", cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    assert len(pq.read_table(cwd / "multirun" / "s" / "summary.parquet")) == 4
+    return cwd / "multirun"
+
+
+@pytest.mark.parametrize("launcher", [
+    (), ("hydra.launcher.large_sweep=1",), ("hydra/launcher=basic",),
+    ("hydra/launcher=joblib", "hydra.launcher.n_jobs=2"),
+], ids=["batched", "batched-large", "basic", "joblib"])
+def test_a_sweep_folder_used_again_summarizes_the_new_sweep_only(tmp_path, earlier_sweep,
+                                                                 launcher):
+    shutil.copytree(earlier_sweep, tmp_path / "multirun")
+    result = nnfb("run", "-m", *launcher, "controller=pd", "gains.Kv=30,40", *SHORT,
+                  "record.sinks=[metrics]", "hydra.sweep.dir=multirun/s", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    root = tmp_path / "multirun" / "s"
+    assert (root / "3" / "metrics.json").exists()  # the earlier sweep's, not overwritten
+    rows = pq.read_table(root / "summary.parquet").to_pylist()
+    assert sorted((r["folder"], r["gains.Kv"]) for r in rows) == [
+        ("multirun/s/0", 30.0), ("multirun/s/1", 40.0)]
+    (root / "summary.parquet").unlink()  # rebuilt by `nnfb summary` from the member list
+    shown = nnfb("summary", "multirun/s", cwd=tmp_path)
+    assert shown.returncode == 0, shown.stderr
+    assert shown.stdout.startswith("sweep: multirun/s  (2 members)")
