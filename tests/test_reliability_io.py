@@ -19,8 +19,8 @@ SINK_FILES = ("timeseries.parquet", "recording.rrd", "metrics.json")
 SHORT = ("sim.t_final=0.2",)
 
 # Runs ``nnfb run ARGS`` with a fault in the file named TARGET, applied where its sink's check
-# reads it back: FAULT ``truncate`` cuts the file to half (a writer that silently stopped),
-# ``enospc`` raises the error of a full disk.
+# reads it back: FAULT ``truncate`` cuts the file's last byte (a writer that silently stopped
+# just short of the end), ``enospc`` raises the error of a full disk.
 FAULTY_NNFB = """
 import errno
 import sys
@@ -36,10 +36,11 @@ def with_fault(verify):
     def check(tmp):
         if fault == "truncate":
             with open(tmp, "r+b") as f:
-                f.truncate(tmp.stat().st_size // 2)
+                f.truncate(tmp.stat().st_size - 1)
         else:
             raise OSError(errno.ENOSPC, "No space left on device")
-        verify(tmp)
+        if verify is not None:
+            verify(tmp)
     return check
 
 
