@@ -1,34 +1,29 @@
 """``nnfb run``: the Hydra application."""
 
 import logging
-import shutil
 import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.core.plugins import Plugins
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
 from nnfbctl import interrupts
 from nnfbctl.config import guard
 from nnfbctl.config.schema import register
-from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
-from nnfbctl.record.metrics import write_metrics
+from nnfbctl.run_folder import undo_run
 from nnfbctl.sweep.batched import validate_representatives
+from nnfbctl.sweep.summary import listing_members
 
 register()
 guard.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
+Plugins.instantiate_launcher = listing_members(Plugins.instantiate_launcher)
 log = logging.getLogger("nnfb")
-
-
-def discard_if_empty(out_dir):
-    """A refused run leaves no folder behind (it holds nothing but Hydra's own files)."""
-    if out_dir.is_dir() and {p.name for p in out_dir.iterdir()} <= {".hydra", "app.log"}:
-        shutil.rmtree(out_dir)
 
 
 def run_member(run, out_dir):
@@ -38,8 +33,9 @@ def run_member(run, out_dir):
     except Exception as ex:  # noqa: BLE001 - recorded, reported, and the sweep continues
         message = one_line(ex)
         log.error("member %s failed: %s", out_dir, message)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_metrics(out_dir / "metrics.json", {"status": "failed", "error": message})
+        from nnfbctl.runner import write_status
+
+        write_status(out_dir, {"status": "failed", "error": message})
         return {"status": "failed"}
 
 
@@ -54,17 +50,18 @@ def task(cfg):
         return run_experiment(cfg, out_dir, choices=choices)
 
     def run_single():
+        """A run refused or failing leaves its folder as it found it."""
         try:
             return run()
-        except ConfigError:
-            discard_if_empty(out_dir)
+        except Exception:
+            undo_run()
             raise
         except interrupts.HeldInterrupt:
             print("nnfb: interrupted while the outputs were written; they were completed first",
                   file=sys.stderr)
             sys.exit(interrupts.exit_status())
         except KeyboardInterrupt:  # before the outputs were written: nothing to keep
-            discard_if_empty(out_dir)
+            undo_run()
             print("nnfb: interrupted before the outputs were written; nothing written",
                   file=sys.stderr)
             sys.exit(interrupts.exit_status())

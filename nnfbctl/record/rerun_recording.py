@@ -6,13 +6,22 @@ qd_i), ``/outputs/<name>`` (the plant's other outputs), ``/error/<name>`` (the t
 e and r), ``/input/<name>`` (tau), ``/learning/<signal>`` (the controller's signals and
 diagnostics: weight norms, estimates, NN output), ``/arm`` (2-D drawing of the mechanism, for
 plants that have one), and ``/config`` (the resolved config, static).
+
+The recording is encoded in memory and written by Python, so that a failed write (a full disk)
+raises an ``OSError`` here instead of being logged by Rerun's writer thread; the file is then read
+back and must hold every row sent before it is renamed into place.
 """
+
+import warnings
+from collections import Counter
 
 import numpy as np
 
 from nnfbctl.record.atomic import atomic_path
 
 TIMELINE = "time"
+
+
 def _as_2d(values):
     return values[:, None] if values.ndim == 1 else values
 
@@ -22,62 +31,98 @@ def learning_signals(traj):
     return [*traj.by_role("controller"), *traj.by_role("diagnostic")]
 
 
-def write_recording(path, traj, plant, config_yaml, recording_id):
+def write_recording(path, traj, plant, config_yaml, recording_id, files=None):
+    """Write the recording to ``path`` (see :func:`~nnfbctl.record.atomic.atomic_path` for
+    ``files``)."""
     import rerun as rr
-    import rerun.blueprint as rrb
 
     rec = rr.RecordingStream("nnfb", recording_id=recording_id)
-    with atomic_path(path) as tmp:
-        rec.save(str(tmp))
-        times = [rr.TimeColumn(TIMELINE, duration=traj.t)]
-
-        def send(entity, values, names):
-            values = _as_2d(np.asarray(values, float))
-            rec.log(entity, rr.SeriesLines(names=names), static=True)
-            rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=values))
-
-        def send_named(entity, name):
-            values = _as_2d(traj[name])
-            k = values.shape[1]
-            send(entity, values, [name] if k == 1 else [f"{name}_{i + 1}" for i in range(k)])
-
-        position, (desired,) = plant.position_output, traj.by_role("reference")
-        n = traj[position].shape[1]
-        for i in range(n):
-            send(f"/joint_{i + 1}/actual", traj[position][:, i], [f"{position}_{i + 1}"])
-            send(f"/joint_{i + 1}/desired", traj[desired][:, i], [f"{desired}_{i + 1}"])
-        views = [rrb.TimeSeriesView(origin=f"/joint_{i + 1}",
-                                    name=f"joint {i + 1}: {position} vs {desired}")
-                 for i in range(n)]
-        groups = [("outputs", "other outputs", [o for o in traj.by_role("output")
-                                                if o != position]),
-                  ("error", "tracking", traj.by_role("tracking")),
-                  ("input", "input", traj.by_role("input")),
-                  ("learning", "learning signals", learning_signals(traj))]
-        for folder, title, names in groups:
-            for name in names:
-                send_named(f"/{folder}/{name}", name)
-            if names:
-                views.append(rrb.TimeSeriesView(origin=f"/{folder}",
-                                                name=f"{title}: {', '.join(names)}"))
-        if plant.drawing(traj[position][0]) is not None:
-            _send_arm(rec, rr, times, traj, plant)
-            views.append(rrb.Spatial2DView(origin="/arm", name="arm"))
-        rec.log("/config", rr.TextDocument(f"```yaml\n{config_yaml}```",
-                                           media_type=rr.MediaType.MARKDOWN), static=True)
-        views.append(rrb.TextDocumentView(origin="/config", name="config"))
-        rec.send_blueprint(rrb.Blueprint(rrb.Grid(*views), collapse_panels=False))
-        rec.flush()
-        rec.disconnect()
+    stream = rec.binary_stream()
+    rows = _send(rec, rr, traj, plant, config_yaml)
+    data = stream.read(flush=True)
+    rec.disconnect()
+    with atomic_path(path, lambda tmp: check_recording(tmp, rows), files) as tmp:
+        tmp.write_bytes(data)
 
 
-def _send_arm(rec, rr, times, traj, plant):
+def check_recording(path, expected_rows):
+    """Raise unless the recording at ``path`` ends with its footer, has a blueprint, and holds
+    ``expected_rows[entity]`` rows (static and temporal) of each entity."""
+    from rerun.chunk import RrdReader
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a file without footer warns here, and store() raises
+        reader = RrdReader(str(path))
+    reader.store()
+    found = Counter()
+    for chunk in reader.stream():
+        found[chunk.entity_path] += chunk.num_rows
+    short = [f"{entity}: {found[entity]} of {n} rows" for entity, n in expected_rows.items()
+             if found[entity] != n]
+    if short:
+        raise ValueError(", ".join(short))
+    if not reader.blueprints():
+        raise ValueError("no blueprint")
+
+
+def _send(rec, rr, traj, plant, config_yaml):
+    """Log the run into ``rec``; return the number of rows sent per entity."""
+    import rerun.blueprint as rrb
+
+    rows = Counter()
+    times = [rr.TimeColumn(TIMELINE, duration=traj.t)]
+
+    def log_static(entity, archetype):
+        rec.log(entity, archetype, static=True)
+        rows[entity] += 1
+
+    def send_columns(entity, columns):
+        rec.send_columns(entity, indexes=times, columns=columns)
+        rows[entity] += traj.n_samples
+
+    def send(entity, values, names):
+        values = _as_2d(np.asarray(values, float))
+        log_static(entity, rr.SeriesLines(names=names))
+        send_columns(entity, rr.Scalars.columns(scalars=values))
+
+    def send_named(entity, name):
+        values = _as_2d(traj[name])
+        k = values.shape[1]
+        send(entity, values, [name] if k == 1 else [f"{name}_{i + 1}" for i in range(k)])
+
+    position, (desired,) = plant.position_output, traj.by_role("reference")
+    n = traj[position].shape[1]
+    for i in range(n):
+        send(f"/joint_{i + 1}/actual", traj[position][:, i], [f"{position}_{i + 1}"])
+        send(f"/joint_{i + 1}/desired", traj[desired][:, i], [f"{desired}_{i + 1}"])
+    views = [rrb.TimeSeriesView(origin=f"/joint_{i + 1}",
+                                name=f"joint {i + 1}: {position} vs {desired}")
+             for i in range(n)]
+    groups = [("outputs", "other outputs", [o for o in traj.by_role("output") if o != position]),
+              ("error", "tracking", traj.by_role("tracking")),
+              ("input", "input", traj.by_role("input")),
+              ("learning", "learning signals", learning_signals(traj))]
+    for folder, title, names in groups:
+        for name in names:
+            send_named(f"/{folder}/{name}", name)
+        if names:
+            views.append(rrb.TimeSeriesView(origin=f"/{folder}",
+                                            name=f"{title}: {', '.join(names)}"))
+    if plant.drawing(traj[position][0]) is not None:
+        _send_arm(rr, send_columns, traj, plant)
+        views.append(rrb.Spatial2DView(origin="/arm", name="arm"))
+    log_static("/config", rr.TextDocument(f"```yaml\n{config_yaml}```",
+                                          media_type=rr.MediaType.MARKDOWN))
+    views.append(rrb.TextDocumentView(origin="/config", name="config"))
+    rec.send_blueprint(rrb.Blueprint(rrb.Grid(*views), collapse_panels=False))
+    return rows
+
+
+def _send_arm(rr, send_columns, traj, plant):
     import jax
 
-    points = np.asarray(jax.vmap(plant.drawing)(traj[plant.position_output]))  # (T, links + 1, 2)
-    rec.send_columns("/arm/links", indexes=times,
-                     columns=rr.LineStrips2D.columns(strips=list(points)))
+    points = np.asarray(jax.vmap(plant.drawing)(traj[plant.position_output]))  # (T, points, 2)
+    send_columns("/arm/links", rr.LineStrips2D.columns(strips=list(points)))
     flat = points.reshape(-1, 2)
-    rec.send_columns("/arm/joints", indexes=times,
-                     columns=rr.Points2D.columns(positions=flat).partition(
-                         [points.shape[1]] * points.shape[0]))
+    send_columns("/arm/joints", rr.Points2D.columns(positions=flat).partition(
+        [points.shape[1]] * points.shape[0]))
