@@ -99,8 +99,9 @@ def test_a_summary_not_confirmed_fails_the_sweep(tmp_path):
     result = faulty_nnfb("summary.parquet", "truncate", "-m", "controller=pd,nn", *SHORT,
                          "record.sinks=[metrics]", "hydra.sweep.dir=multirun/s", cwd=tmp_path)
     assert result.returncode == 1, result.stderr
-    assert error_line(result).startswith(
-        "cannot write summary.parquet in multirun/s: incomplete when read back (")
+    assert error_line(result).startswith("the sweep summary was not written: cannot write "
+                                         "summary.parquet in multirun/s: incomplete when read "
+                                         "back (")
     root = tmp_path / "multirun" / "s"
     assert not (root / "summary.parquet").exists() and not temporary_files(tmp_path)
     assert all(json.loads((root / m / "metrics.json").read_text())["status"] == "ok"
