@@ -13,6 +13,9 @@ The library is usable without Hydra::
     nn = LewisNN.create(Kv=20 * eye, Lam=5 * eye)
     traj = simulate(TwoLinkArm.create(), nn, Sinusoid.lewis(), t_final=10.0)
     traj["e"]  # (samples, 2) tracking error
+    traj.to_pandas()  # the same as a DataFrame indexed by t
+
+Run and sweep folders as DataFrames: ``nnfbctl.load_run(RUN)``, ``nnfbctl.load_sweep(SWEEP)``.
 """
 
 from nnfbctl.engine.threads import start_cpu_backend
@@ -28,6 +31,7 @@ from nnfbctl.engine.cache import enable_persistent_cache  # noqa: E402
 enable_persistent_cache()
 
 from nnfbctl.engine.simulate import Trajectory, simulate, simulate_batch  # noqa: E402
+from nnfbctl.results import load_run, load_sweep  # noqa: E402
 
-__all__ = ["Trajectory", "simulate", "simulate_batch"]
+__all__ = ["Trajectory", "load_run", "load_sweep", "simulate", "simulate_batch"]
 __version__ = "0.1.0"

@@ -5,6 +5,8 @@
     nnfb ls [-n N]              recent runs with headline metrics
     nnfb show [RUN]             a run's overrides, config and metrics
     nnfb plot [RUN] [-o PNG]    static figures of a run (angles, errors, torques, learning)
+    nnfb plot RUN RUN ...       several runs overlaid (also: --sweep DIR [--members 0,3,5])
+    nnfb animate [RUN] [-o GIF] the arm's motion as a GIF (or MP4 with ffmpeg)
     nnfb list [GROUP]           options of each config group
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
@@ -17,7 +19,7 @@ import os
 import sys
 from pathlib import Path
 
-SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune")
+SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune", "animate")
 GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
 
 
@@ -94,7 +96,8 @@ def cmd_list(argv):
 
 
 def cmd_ls(argv):
-    from nnfbctl.runs import find_runs, read_metrics
+    from nnfbctl.results import load_runs, text_table
+    from nnfbctl.runs import find_runs
 
     parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs, newest first")
     parser.add_argument("-n", type=int, default=20, help="how many (default 20)")
@@ -103,21 +106,12 @@ def cmd_ls(argv):
     if not runs:
         print("no runs yet (outputs/ and multirun/ are empty); try: nnfb run")
         return 0
-    rows = [("folder", "plant", "controller", "status", "rms_e", "rms_e_final")]
-    for run in runs:
-        m = read_metrics(run)
-        choices = m.get("choices", {})
-        rows.append((str(run), choices.get("plant", "?"), choices.get("controller", "?"),
-                     m.get("status", "no metrics"), _fmt(m.get("rms_e")),
-                     _fmt(m.get("rms_e_final"))))
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    for row in rows:
-        print("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
+    frame = load_runs(runs)
+    print(text_table(frame.reindex(columns=LS_COLUMNS), LS_COLUMNS))
     return 0
 
 
-def _fmt(value):
-    return "-" if value is None else f"{value:.4g}"
+LS_COLUMNS = ["folder", "plant", "controller", "status", "rms_e", "rms_e_final"]
 
 
 def cmd_show(argv):
@@ -146,22 +140,98 @@ def cmd_show(argv):
     return 0
 
 
+def _runs_to_overlay(args):
+    """Run folders for ``nnfb plot RUN RUN ...`` or ``--sweep DIR [--members 0,3,5]``."""
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.results import TIMESERIES, load_sweep
+    from nnfbctl.runs import resolve_run
+    from nnfbctl.sweep.report import resolve_sweep
+
+    if not args.sweep:
+        return [resolve_run(run) for run in args.runs], None
+    sweep = resolve_sweep(args.sweep)
+    folders = load_sweep(sweep)["folder"]
+    if args.members:
+        try:
+            wanted = [int(m) for m in args.members.split(",")]
+        except ValueError:
+            raise ConfigError("--members", f"must be member numbers like 0,3,5, got "
+                              f"{args.members!r}") from None
+        missing = [m for m in wanted if m not in folders.index]
+        if missing:
+            raise ConfigError("--members", f"no member {missing[0]} in {sweep} (members 0 to "
+                              f"{len(folders) - 1})")
+        return [Path(folders[m]) for m in wanted], sweep
+    runs = [Path(f) for f in folders if (Path(f) / TIMESERIES).exists()]
+    if not runs:
+        raise ConfigError("--sweep", f"no member of {sweep} has {TIMESERIES} "
+                          "(was 'parquet' in record.sinks?)")
+    return runs, sweep
+
+
 def cmd_plot(argv):
     from nnfbctl.errors import ConfigError
-    from nnfbctl.record.figures import plot_run
+    from nnfbctl.record import figures
+    from nnfbctl.results import load_run
     from nnfbctl.runs import resolve_run
 
-    parser = argparse.ArgumentParser(prog="nnfb plot", description="static figures of a run")
-    parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
-    parser.add_argument("-o", "--output", help="PNG path (default: RUN/figure.png)")
+    parser = argparse.ArgumentParser(
+        prog="nnfb plot", description="static figures of a run, or of several runs overlaid")
+    parser.add_argument("runs", nargs="*", metavar="RUN",
+                        help="run folder(s) (default: the latest); two or more are overlaid")
+    parser.add_argument("--sweep", metavar="DIR", help="overlay the members of a sweep")
+    parser.add_argument("--members", help="with --sweep: member numbers, e.g. 0,3,5")
+    parser.add_argument("-o", "--output", help="figure path, .png/.pdf/.svg/... (default: "
+                        "RUN/figure.png, SWEEP/overlay.png, or overlay.png); the folder is "
+                        "created if missing")
     args = parser.parse_args(argv)
     try:
-        run = resolve_run(args.run)
+        if args.members and not args.sweep:
+            raise ConfigError("--members", "selects members of --sweep DIR; give --sweep too")
+        if args.sweep and args.runs:
+            raise ConfigError("RUN", "give run folders or --sweep DIR, not both")
+        if len(args.runs) <= 1 and not args.sweep:
+            run = resolve_run(args.runs[0] if args.runs else None)
+            print(f"figure: {figures.plot_run(run, args.output)}")
+            return 0
+        runs, sweep = _runs_to_overlay(args)
+        if len(runs) > figures.OVERLAY_LIMIT:
+            raise ConfigError("RUN", f"{len(runs)} runs are too many to overlay (at most "
+                              f"{figures.OVERLAY_LIMIT}); choose some with --members")
+        out = figures.check_output(args.output or (sweep or Path(".")) / "overlay.png")
+        frames = [load_run(run) for run in runs]
+        title = f"sweep {sweep}: {len(runs)} members" if sweep else None
+        print(f"figure: {figures.save(figures.overlay_figure(frames, title), out)}")
     except ConfigError as err:
-        return _fail(str(err).split(": ", 1)[-1])
-    if not (run / "timeseries.parquet").exists():
-        return _fail(f"{run} has no timeseries.parquet (was 'parquet' in record.sinks?)")
-    print(f"figure: {plot_run(run, args.output)}")
+        return _fail(str(err).removeprefix("RUN: "))
+    return 0
+
+
+def cmd_animate(argv):
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.record import figures
+    from nnfbctl.results import load_run
+    from nnfbctl.runs import resolve_run
+
+    parser = argparse.ArgumentParser(prog="nnfb animate",
+                                     description="the arm's motion as a GIF or MP4")
+    parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
+    parser.add_argument("-o", "--output", help="FILE.gif or FILE.mp4 (needs ffmpeg); default "
+                        "RUN/animation.gif; the folder is created if missing")
+    parser.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="simulated seconds per second of animation (default 1)")
+    args = parser.parse_args(argv)
+    try:
+        if args.fps < 1 or not args.speed > 0:
+            raise ConfigError("--fps/--speed", f"must be >= 1 and > 0, got {args.fps} and "
+                              f"{args.speed}")
+        run = resolve_run(args.run)
+        out = figures.check_animation_output(args.output or run / "animation.gif")
+        out, frames = figures.animate(load_run(run), out, fps=args.fps, speed=args.speed)
+    except ConfigError as err:
+        return _fail(str(err).removeprefix("RUN: "))
+    print(f"animation: {out} ({frames} frames)")
     return 0
 
 
@@ -187,6 +257,7 @@ def cmd_view(argv):
 
 def cmd_summary(argv):
     from nnfbctl.errors import ConfigError
+    from nnfbctl.results import load_sweep
     from nnfbctl.sweep import report
 
     parser = argparse.ArgumentParser(prog="nnfb summary", description="a sweep's summary")
@@ -199,17 +270,20 @@ def cmd_summary(argv):
     parser.add_argument("--x", metavar="KEY", help="swept key on the horizontal axis")
     parser.add_argument("-o", "--output", help="PNG path (default: in the sweep folder)")
     args = parser.parse_args(argv)
+    metrics = [m.strip() for m in args.metrics.split(",")] if args.metrics else None
     try:
         sweep = report.resolve_sweep(args.sweep)
-        rows = report.load(sweep)
-        print(f"sweep: {sweep}  ({len(rows)} members)")
-        metrics = [m.strip() for m in args.metrics.split(",")] if args.metrics else None
-        print(report.table(rows, sort=args.sort, descending=args.desc, metrics=metrics))
+        frame = load_sweep(sweep)
+        report.check_arguments(frame, sort=args.sort, metrics=metrics, plot=args.plot, x=args.x)
+        out = args.output or sweep / f"{args.plot}_vs_{args.x}.png"
         if args.plot:
-            if not args.x:
-                return _fail("--plot needs --x KEY (a swept key)")
-            out = args.output or sweep / f"{args.plot}_vs_{args.x}.png"
-            print(f"plot: {report.plot(rows, args.plot, args.x, out)}")
+            from nnfbctl.record.figures import check_output
+
+            check_output(out)
+        print(f"sweep: {sweep}  ({len(frame)} members)")
+        print(report.table(frame, sort=args.sort, descending=args.desc, metrics=metrics))
+        if args.plot:
+            print(f"plot: {report.plot(frame, args.plot, args.x, out)}")
     except ConfigError as err:
         return _fail(str(err))
     return 0
@@ -231,7 +305,7 @@ def main(argv=None):
         return 0
     command, rest = argv[0], argv[1:]
     commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
-                "plot": cmd_plot,
+                "plot": cmd_plot, "animate": cmd_animate,
                 "view": cmd_view, "summary": cmd_summary,
                 "tune": cmd_tune}
     if command not in commands:

@@ -57,6 +57,15 @@ class Trajectory:
     def __getitem__(self, name):
         return self.signals[name]
 
+    def to_pandas(self):
+        """The :meth:`columns` as a DataFrame indexed by ``t`` (as ``nnfbctl.load_run`` reads a
+        run folder); ``attrs`` holds ``status`` and ``t_diverged``."""
+        import pandas as pd
+
+        frame = pd.DataFrame(self.columns()).set_index("t")
+        frame.attrs.update(status=self.status, t_diverged=self.t_diverged)
+        return frame
+
 
 def step_count(t_final, dt, every):
     """Number of integrator steps, checked to tile ``t_final`` with whole logging blocks."""

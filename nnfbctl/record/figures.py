@@ -1,65 +1,370 @@
-"""``nnfb plot RUN``: static PNG figures of a run in the style of the sources' figures (desired
-and actual joint angles, tracking errors, torques, and the learning signals: weight norms,
-parameter estimates, PE level, Lyapunov function)."""
+"""``nnfb plot`` and ``nnfb animate``: figures of runs for a paper.
+
+* :func:`run_figure`: one run (desired and actual joint angles, tracking errors, torques, the
+  learning signals, one panel per diagnostic), titled with the run, plant, controller and
+  overrides, units on the axes.
+* :func:`overlay_figure`: several runs on the same axes (errors and torques per joint, weight
+  norms and estimates), labelled by what differs between them (controller, overridden values).
+* :func:`animate`: the arm's motion (actual and desired) as a GIF or an MP4.
+
+The figures are built from :func:`nnfbctl.results.load_run` frames and returned before saving,
+so they can be inspected or restyled; :func:`save` writes them (creating the folder).
+"""
 
 from pathlib import Path
 
 import numpy as np
 
+from nnfbctl.errors import ConfigError
 from nnfbctl.record.rerun_recording import BASE_SIGNALS
 
-LOG_SCALE = ("lyapunov", "pe_level", "param_error_norm")
+DIAGNOSTICS = ("lyapunov", "pe_level", "param_error_norm")
+SI_UNITS = {"position": "rad", "velocity": "rad/s", "input": "N·m", "length": "m"}
+GENERIC_UNITS = {"position": "a.u.", "velocity": "a.u./s", "input": "a.u.", "length": "a.u."}
+UNITS = {"twolink": SI_UNITS}  # plants (config choices) whose joints are revolute, in SI
+OVERLAY_LIMIT = 20
+ANIMATION_SUFFIXES = (".gif", ".mp4")
 
 
-def _joint_columns(table, prefix):
-    names = [c for c in table.column_names if c.startswith(prefix + "_") and
-             c[len(prefix) + 1:].isdigit()]
-    return sorted(names, key=lambda c: int(c.rsplit("_", 1)[1]))
-
-
-def plot_run(run, out=None):
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import pyarrow.parquet as pq
 
-    run = Path(run)
-    table = pq.read_table(run / "timeseries.parquet")
-    t = table.column("t").to_numpy()
-    col = lambda name: table.column(name).to_numpy()
-    joints = _joint_columns(table, "q")
-    base = {f"{s}_{i + 1}" for s in BASE_SIGNALS for i in range(len(joints))} | {"t"}
-    extra = [c for c in table.column_names if c not in base and not c.startswith("nn_output")]
-    diagnostic = [c for c in extra if c in LOG_SCALE]
-    learning = [c for c in extra if c not in LOG_SCALE]
-    panels = 3 + bool(learning) + bool(diagnostic)
-    fig, axes = plt.subplots(panels, 1, figsize=(7, 2.3 * panels), sharex=True)
-    for i, name in enumerate(joints):
-        line, = axes[0].plot(t, col(name), label=f"q{i + 1}")
-        axes[0].plot(t, col(f"qd_{i + 1}"), "--", color=line.get_color(), label=f"qd{i + 1}")
-    axes[0].set_ylabel("angle")
-    axes[0].set_title("desired (dashed) and actual joint angles")
-    for i in range(len(joints)):
-        axes[1].plot(t, col(f"e_{i + 1}"), label=f"e{i + 1}")
-    axes[1].set_ylabel("tracking error")
-    for i in range(len(joints)):
-        axes[2].plot(t, col(f"tau_{i + 1}"), label=f"tau{i + 1}")
-    axes[2].set_ylabel("control input")
+    return plt
+
+
+def joint_columns(frame, prefix):
+    names = [c for c in frame.columns if c.startswith(prefix + "_") and
+             c[len(prefix) + 1:].isdigit()]
+    return sorted(names, key=lambda c: int(c.rsplit("_", 1)[1]))
+
+
+def plant_choice(frame):
+    """The run's ``plant=`` choice (from metrics.json, else from the config's target)."""
+    choice = frame.attrs.get("metrics", {}).get("choices", {}).get("plant")
+    if choice:
+        return choice
+    target = frame.attrs.get("config", {}).get("plant", {}).get("_target_", "")
+    parts = target.split(".")
+    return parts[2] if len(parts) > 2 and parts[1] == "plants" else "?"
+
+
+def controller_choice(frame):
+    choice = frame.attrs.get("metrics", {}).get("choices", {}).get("controller")
+    return choice or frame.attrs.get("config", {}).get("controller", {}).get("_target_", "?")
+
+
+def units(plant):
+    """Axis units for a plant choice: SI for the arms, generic units for the others."""
+    return UNITS.get(plant, GENERIC_UNITS)
+
+
+def signal_groups(frame):
+    """``(learning, diagnostics)``: the controller's own signals beyond the base ones, split
+    into weights/estimates/robust terms and truth-dependent diagnostics."""
+    base = {f"{s}_{i + 1}" for s in BASE_SIGNALS for i in range(len(joint_columns(frame, "q")))}
+    extra = [c for c in frame.columns if c not in base and not c.startswith("nn_output")]
+    return [c for c in extra if c not in DIAGNOSTICS], [c for c in extra if c in DIAGNOSTICS]
+
+
+def scale_for(ax, values):
+    """A log axis for positive values, symlog when some are zero or negative (a PE level or
+    parameter error that reaches 0), linear when all are 0."""
+    values = np.asarray(values, float)
+    values = values[np.isfinite(values)]
+    if values.size and np.all(values > 0):
+        ax.set_yscale("log")
+    elif values.size and np.max(np.abs(values)) > 0:
+        ax.set_yscale("symlog", linthresh=1e-6 * np.max(np.abs(values)))
+
+
+def run_title(frame):
+    attrs = frame.attrs
+    overrides = " ".join(attrs.get("overrides", [])) or "none"
+    status = attrs.get("status") or "?"
+    diverged = attrs.get("metrics", {}).get("t_diverged")
+    status_text = "" if status == "ok" else (
+        f"   [{status}" + (f" at t = {diverged:.4g} s]" if diverged is not None else "]"))
+    return (f"run {attrs.get('folder', '?')}{status_text}\n"
+            f"plant {plant_choice(frame)}, controller {controller_choice(frame)}; "
+            f"overrides: {overrides}")
+
+
+def _legend(ax):
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1), borderaxespad=0)
+
+
+def run_figure(frame):
+    """The figure of one run (a :func:`nnfbctl.results.load_run` frame), not saved."""
+    plt = _pyplot()
+    t = frame.index.to_numpy()
+    unit = units(plant_choice(frame))
+    n = len(joint_columns(frame, "q"))
+    learning, diagnostics = signal_groups(frame)
+    panels = 3 + bool(learning) + len(diagnostics)
+    fig, axes = plt.subplots(panels, 1, figsize=(8, 1.9 * panels + 0.8), sharex=True,
+                             layout="constrained", squeeze=False)
+    axes = axes[:, 0]
+    for i in range(n):
+        line, = axes[0].plot(t, frame[f"q_{i + 1}"], label=f"q{i + 1}")
+        axes[0].plot(t, frame[f"qd_{i + 1}"], "--", color=line.get_color(), label=f"qd{i + 1}")
+        axes[1].plot(t, frame[f"e_{i + 1}"], label=f"e{i + 1}")
+        axes[2].plot(t, frame[f"tau_{i + 1}"], label=f"τ{i + 1}")
+    axes[0].set_ylabel(f"q, qd [{unit['position']}]")
+    axes[0].set_title("desired (dashed) and actual joint positions", fontsize=9)
+    axes[1].set_ylabel(f"e = qd − q [{unit['position']}]")
+    axes[2].set_ylabel(f"τ [{unit['input']}]")
     if learning:
+        truth = frame.attrs.get("config", {}).get("plant", {})
         for name in learning:
-            axes[3].plot(t, col(name), label=name)
+            line, = axes[3].plot(t, frame[name], label=name)
+            true_value = truth.get(name.removesuffix("_hat")) if name.endswith("_hat") else None
+            if isinstance(true_value, int | float):
+                axes[3].axhline(true_value, ls=":", color=line.get_color(),
+                                label=f"{name.removesuffix('_hat')} (true)")
         axes[3].set_ylabel("weights, estimates")
-    if diagnostic:
-        for name in diagnostic:
-            axes[-1].semilogy(t, np.maximum(np.abs(col(name)), 1e-300), label=name)
-        axes[-1].set_ylabel("diagnostics")
+    for ax, name in zip(axes[3 + bool(learning):], diagnostics):
+        ax.plot(t, frame[name], label=name)
+        scale_for(ax, frame[name])
+        ax.set_ylabel(name)
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=4, loc="upper right")
+        _legend(ax)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    out = Path(out) if out else run / "figure.png"
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    fig.suptitle(run_title(frame), fontsize=9)
+    return fig
+
+
+def _lookup(config, dotted):
+    node = config
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def _settings(frame, keys):
+    """The run's value of each key: a config group's choice or a (resolved) config value."""
+    choices = frame.attrs.get("metrics", {}).get("choices", {})
+    given = dict(o.lstrip("+~").partition("=")[::2] for o in frame.attrs.get("overrides", []))
+    out = {}
+    for key in keys:
+        if key in choices:
+            out[key] = str(choices[key])
+        else:
+            value = _lookup(frame.attrs.get("config", {}), key)
+            out[key] = given.get(key, "-") if value is None or isinstance(value, dict) else (
+                f"{value:.4g}" if isinstance(value, float) else str(value))
     return out
+
+
+def run_labels(frames):
+    """A legend label per run naming what differs between the runs (controller, overridden
+    values), and the settings all of them share. Runs that differ in nothing are named by
+    their folders."""
+    keys = ["plant", "controller"]
+    for frame in frames:
+        for item in frame.attrs.get("overrides", []):
+            key = item.lstrip("+~").partition("=")[0]
+            if key not in keys:
+                keys.append(key)
+    settings = [_settings(frame, keys) for frame in frames]
+    differing = [k for k in keys if len({s[k] for s in settings}) > 1]
+    common = [f"{k}={settings[0][k]}" for k in keys if k not in differing]
+    if not differing:
+        return [f.attrs.get("folder", str(i)) for i, f in enumerate(frames)], common
+    return [", ".join(f"{k}={s[k]}" for k in differing) for s in settings], common
+
+
+def overlay_panels(frames):
+    """``(column, y label)`` of each overlay panel: errors and torques per joint, then the
+    weight norms and estimates the runs have."""
+    unit = units(plant_choice(frames[0]))
+    n = max(len(joint_columns(f, "q")) for f in frames)
+    panels = [(f"e_{i + 1}", f"e{i + 1} [{unit['position']}]") for i in range(n)]
+    panels += [(f"tau_{i + 1}", f"τ{i + 1} [{unit['input']}]") for i in range(n)]
+    for frame in frames:
+        for name in signal_groups(frame)[0]:
+            if name.endswith(("_norm", "_hat")) and name not in {p[0] for p in panels}:
+                panels.append((name, name))
+    return panels
+
+
+def overlay_figure(frames, title=None):
+    """Several runs (``load_run`` frames) on shared axes, one line per run in every panel that
+    the run has; one legend for the figure."""
+    plt = _pyplot()
+    panels = overlay_panels(frames)
+    labels, common = run_labels(frames)
+    ncols = 2 if len(panels) > 1 else 1
+    nrows = -(-len(panels) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(10, 2.2 * nrows + 1.0), sharex=True,
+                             layout="constrained", squeeze=False)
+    for ax, (column, ylabel) in zip(axes.flat, panels):
+        for i, (frame, label) in enumerate(zip(frames, labels)):
+            if column in frame:
+                ax.plot(frame.index.to_numpy(), frame[column], color=f"C{i % 10}", lw=1.1,
+                        label=label)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    handles = {}
+    for ax in axes.flat:
+        for line in ax.get_lines():
+            handles.setdefault(line.get_label(), line)
+    fig.legend(handles.values(), handles.keys(), loc="outside right upper", fontsize=8)
+    heading = title or f"{len(frames)} runs"
+    shared = f"\nsame in all: {', '.join(common)}" if common else ""
+    fig.suptitle(heading + shared, fontsize=9)
+    return fig
+
+
+def check_output(out, suffixes=None):
+    """Refuse an output path whose type is not supported or that lies under a file, before
+    anything is computed."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    out = Path(out)
+    allowed = suffixes or tuple(f".{s}" for s in FigureCanvasBase.get_supported_filetypes())
+    if out.suffix.lower() not in allowed:
+        raise ConfigError("-o", f"{str(out)!r}: the file type must be one of {', '.join(allowed)}")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise ConfigError("-o", f"{str(out)!r}: {parent} is a file, not a folder")
+    return out
+
+
+def _make_folder(out):
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ConfigError("-o", f"cannot create the folder {out.parent}: {err.strerror}") from None
+
+
+def save(fig, out, dpi=110):
+    """Write ``fig`` to ``out`` (the folder is created if missing) and close it."""
+    out = check_output(out)
+    _make_folder(out)
+    try:
+        fig.savefig(out, dpi=dpi)
+    except OSError as err:
+        raise ConfigError("-o", f"cannot write {out}: {err.strerror or err}") from None
+    finally:
+        _pyplot().close(fig)
+    return out
+
+
+def plot_run(run, out=None):
+    """``nnfb plot RUN``: the run's figure, written to ``out`` (default ``RUN/figure.png``)."""
+    from nnfbctl.results import load_run
+
+    out = check_output(out or Path(run) / "figure.png")
+    return save(run_figure(load_run(run)), out)
+
+
+def animation_frames(t, fps, speed):
+    """Indices of the samples shown at ``fps`` frames per second, ``speed`` simulated seconds
+    per second of animation."""
+    if len(t) == 0:
+        return np.zeros(0, int)
+    times = np.arange(0.0, t[-1] + 1e-9, speed / fps)
+    return np.minimum(np.searchsorted(t, times - 1e-9), len(t) - 1)
+
+
+def check_animation_output(out):
+    from matplotlib import animation
+
+    out = check_output(out, ANIMATION_SUFFIXES)
+    if out.suffix.lower() == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise ConfigError("-o", "writing .mp4 needs ffmpeg, which was not found on PATH; "
+                          "write a .gif instead")
+    return out
+
+
+def arm_points(frame):
+    """``(actual, desired)`` link points, each (samples, links + 1, 2), from the plant rebuilt
+    from the run's config; refused for plants without a drawing."""
+    import jax
+
+    from nnfbctl.config.build import build_component
+
+    plant = build_component(frame.attrs["config"]["plant"], "plant")
+    if not hasattr(plant.model, "joint_positions"):
+        raise ConfigError("RUN", f"plant {plant_choice(frame)!r} has no drawing; "
+                          "nnfb animate draws arms (plant=twolink)")
+    positions = jax.vmap(plant.model.joint_positions)
+    q = frame[joint_columns(frame, "q")].to_numpy()
+    qd = frame[joint_columns(frame, "qd")].to_numpy()
+    return np.asarray(positions(q)), np.asarray(positions(qd))
+
+
+def _freeze_background(fig, dpi, moving):
+    """Draw everything but the ``moving`` artists once and put it back as a single image: each
+    frame then redraws that image and the moving artists only, not every tick label."""
+    fig.set_dpi(dpi)
+    for artist in moving:
+        artist.set_visible(False)
+    fig.canvas.draw()
+    background = np.asarray(fig.canvas.buffer_rgba()).copy()
+    fig.set_layout_engine("none")
+    for artist in moving:
+        artist.set_visible(True)
+    for ax in fig.axes:
+        ax.set_axis_off()
+        ax.patch.set_visible(False)
+        ax.title.set_visible(False)
+        if ax.get_legend():
+            ax.get_legend().set_visible(False)
+    fig.patch.set_visible(False)
+    fig.figimage(background, zorder=-1)
+
+
+def animate(frame, out, fps=20, speed=1.0, dpi=80):
+    """Write the arm's motion (solid: actual, dashed: desired, with the tip's trace) to ``out``
+    (``.gif`` with Pillow, ``.mp4`` with ffmpeg); returns ``(out, frames)``."""
+    from matplotlib import animation
+
+    out = check_animation_output(out)
+    actual, desired = arm_points(frame)
+    t = frame.index.to_numpy()
+    shown = animation_frames(t, fps, speed)
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(4.5, 4.5), layout="constrained")
+    reach = 1.1 * max(np.abs(actual).max(), np.abs(desired).max(), 1e-9)
+    ax.set(xlim=(-reach, reach), ylim=(-reach, reach), aspect="equal")
+    ax.grid(True, alpha=0.3)
+    unit = units(plant_choice(frame))["length"]
+    ax.set_xlabel(f"x [{unit}]")
+    ax.set_ylabel(f"y [{unit}]")
+    ax.set_title(f"{frame.attrs.get('folder', '')}\n{controller_choice(frame)}", fontsize=8)
+    wanted, = ax.plot([], [], "--o", color="0.6", lw=1.5, ms=4, label="desired")
+    arm, = ax.plot([], [], "-o", color="C0", lw=3, ms=6, label="actual")
+    trace, = ax.plot([], [], color="C1", lw=0.8, label="tip")
+    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8)
+    ax.legend(fontsize=7, loc="lower right")
+
+    def draw(k):
+        i = shown[k]
+        arm.set_data(actual[i, :, 0], actual[i, :, 1])
+        wanted.set_data(desired[i, :, 0], desired[i, :, 1])
+        trace.set_data(actual[: i + 1, -1, 0], actual[: i + 1, -1, 1])
+        clock.set_text(f"t = {t[i]:.2f} s")
+
+    writer = (animation.PillowWriter(fps=fps) if out.suffix.lower() == ".gif"
+              else animation.FFMpegWriter(fps=fps))
+    _freeze_background(fig, dpi, (arm, wanted, trace, clock))
+    _make_folder(out)
+    try:
+        with writer.saving(fig, out, dpi):
+            for k in range(len(shown)):
+                draw(k)
+                writer.grab_frame()
+    finally:
+        plt.close(fig)
+    return out, len(shown)

@@ -1,11 +1,11 @@
-"""``nnfb summary``: a sweep's summary as a table, sorted by a metric, and a plot of a metric
-against a swept key (one line per combination of the other swept keys)."""
+"""``nnfb summary``: a sweep's summary (:func:`nnfbctl.results.load_sweep`) as a table, sorted
+by a metric, and a plot of a metric against a swept key (one line per combination of the other
+swept keys). Members keep their numbers when sorted; failed members show their error."""
 
-import math
 from pathlib import Path
 
 from nnfbctl.errors import ConfigError
-from nnfbctl.sweep.summary import SUMMARY, members, write_summary
+from nnfbctl.sweep.summary import SUMMARY, members
 
 DEFAULT_METRICS = ("status", "rms_e", "rms_e_final")
 
@@ -32,85 +32,73 @@ def resolve_sweep(name=None):
     raise ConfigError("SWEEP", f"no sweep folder {name!r}")
 
 
-def load(sweep):
-    """The summary table as a list of dicts (rebuilt from the member folders when missing)."""
-    import pyarrow.parquet as pq
+def _numeric(frame, column):
+    from pandas.api.types import is_bool_dtype, is_numeric_dtype
 
-    path = sweep / SUMMARY
-    if not path.exists():
-        write_summary(sweep)
-    return pq.read_table(path).to_pylist()
+    return is_numeric_dtype(frame[column]) and not is_bool_dtype(frame[column])
 
 
-def swept_keys(rows):
-    from nnfbctl.sweep.summary import read_overrides
-
-    keys = []
-    for row in rows:
-        for key in read_overrides(Path(row["folder"])):
-            if key not in keys and len({str(r.get(key)) for r in rows}) > 1:
-                keys.append(key)
-    return keys
-
-
-def _sort_key(metric, descending):
-    def key(row):
-        value = row.get(metric)
-        missing = value is None or (isinstance(value, float) and math.isnan(value))
-        if missing:
-            return (1, 0)
-        return (0, -value if descending and isinstance(value, int | float) else value)
-    return key
-
-
-def _fmt(value):
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    return "-" if value is None else str(value)
+def check_arguments(frame, sort=None, metrics=None, plot=None, x=None):
+    """Refuse a bad ``--sort``, ``--metrics``, ``--plot`` or ``--x`` before anything is shown."""
+    columns = list(frame.columns)
+    numeric = [c for c in columns if _numeric(frame, c)]
+    swept = ", ".join(frame.attrs.get("swept", [])) or "none"
+    if sort and sort not in columns:
+        raise ConfigError("--sort", f"no metric {sort!r}; available: {', '.join(numeric)}")
+    unknown = [m for m in metrics or () if m not in columns]
+    if unknown:
+        raise ConfigError("--metrics", f"no column {unknown[0]!r}; available: "
+                          f"{', '.join(columns)}")
+    if x and not plot:
+        raise ConfigError("--x", "is the horizontal axis of --plot METRIC; give --plot too")
+    if plot:
+        if not x:
+            raise ConfigError("--plot", f"needs --x KEY (a swept key; swept: {swept})")
+        if x not in columns:
+            raise ConfigError("--x", f"{x!r} is not a swept key; swept: {swept}")
+        if plot not in numeric or frame[plot].isna().all():
+            raise ConfigError("--plot", f"no numeric metric {plot!r} in the summary; "
+                              f"available: {', '.join(numeric)}")
 
 
-def default_metrics(rows):
+def default_metrics(frame):
     """Status, errors, and the final estimates where the members have them."""
-    estimates = sorted({k for row in rows for k in row
-                        if k.startswith("final_") and k.endswith("_hat")})
+    estimates = sorted(c for c in frame.columns if c.startswith("final_") and c.endswith("_hat"))
     return (*DEFAULT_METRICS, *estimates)
 
 
-def table(rows, sort=None, descending=False, metrics=None):
-    keys = swept_keys(rows)
-    metrics = metrics or default_metrics(rows)
+def table(frame, sort=None, descending=False, metrics=None):
+    """The members as text: ``#`` (the member's number, kept when sorted), the swept keys, the
+    metrics, the sort metric, the folder, and the error of failed members if any failed."""
+    from nnfbctl.results import text_table
+
+    metrics = metrics or default_metrics(frame)
     if sort:
-        if not any(sort in row for row in rows):
-            available = sorted({k for row in rows for k, v in row.items()
-                                if isinstance(v, int | float)})
-            raise ConfigError("--sort", f"no metric {sort!r}; available: {', '.join(available)}")
-        rows = sorted(rows, key=_sort_key(sort, descending))
-    columns = ["#", *keys, *dict.fromkeys([*metrics, *([sort] if sort else [])])]
-    body = [[str(i), *(_fmt(row.get(c)) for c in columns[1:])]
-            for i, row in enumerate(rows)]
-    widths = [max(len(c), *(len(r[j]) for r in body)) for j, c in enumerate(columns)]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(columns, widths)).rstrip()]
-    lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip() for r in body]
-    return "\n".join(lines)
+        frame = frame.sort_values(sort, ascending=not descending, na_position="last",
+                                  kind="stable")
+    failed = "error" in frame and frame["error"].notna().any()
+    columns = dict.fromkeys([*frame.attrs.get("swept", []), *metrics, *([sort] if sort else []),
+                             "folder", *(["error"] if failed else [])])
+    return text_table(frame, [c for c in columns if c in frame], index="#")
 
 
-def plot(rows, metric, x, out):
+def plot(frame, metric, x, out):
+    """A PNG of ``metric`` against ``x``, one line per combination of the other swept keys."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    if not any(x in row for row in rows):
-        raise ConfigError("--x", f"{x!r} is not a swept key; swept: {', '.join(swept_keys(rows))}")
-    if not any(isinstance(row.get(metric), int | float) for row in rows):
-        raise ConfigError("--plot", f"no numeric metric {metric!r} in the summary")
-    others = [k for k in swept_keys(rows) if k != x]
+    from nnfbctl.record.figures import save
+    from nnfbctl.results import format_value
+
+    others = [k for k in frame.attrs.get("swept", []) if k != x]
+    valid = frame[frame[metric].notna() & frame[x].notna()]
     groups = {}
-    for row in rows:
-        if isinstance(row.get(metric), int | float) and row.get(x) is not None:
-            label = ", ".join(f"{k}={_fmt(row.get(k))}" for k in others) or metric
-            groups.setdefault(label, []).append((row[x], row[metric]))
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for row in valid.to_dict("records"):
+        label = ", ".join(f"{k}={format_value(row[k])}" for k in others) or metric
+        groups.setdefault(label, []).append((row[x], row[metric]))
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
     for label, points in groups.items():
         points.sort()
         ax.plot([p[0] for p in points], [p[1] for p in points], marker="o", label=label)
@@ -118,8 +106,5 @@ def plot(rows, metric, x, out):
     ax.set_ylabel(metric)
     ax.grid(True, alpha=0.3)
     if len(groups) > 1 or others:
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1), borderaxespad=0)
+    return save(fig, out, dpi=120)
