@@ -106,7 +106,8 @@ def test_summary_command_sorts_and_plots(batched_and_basic, tmp_path):
                   "rms_e_final", "--x", "gains.Kv", "-o", str(tmp_path / "p.png"), cwd=cwd)
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    values = [float(line.split()[-1]) for line in lines[2:8]]
+    column = lines[1].split().index("rms_e_final")
+    values = [float(line.split()[column]) for line in lines[2:8]]
     assert values == sorted(values)
     assert (tmp_path / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = nnfb("summary", str(batched_dir), "--sort", "nope", cwd=cwd)

@@ -1,0 +1,205 @@
+"""Results as data and pictures: run and sweep folders as DataFrames, figures, animations, and
+``nnfb summary`` on top of them."""
+
+import json
+import shutil
+
+import matplotlib
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from conftest import nnfb
+
+import nnfbctl
+from nnfbctl.record import figures
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="module")
+def folders(tmp_path_factory):
+    """A single NN run (default Kv = 20) and a sweep with one refused member per controller."""
+    cwd = tmp_path_factory.mktemp("results")
+    run = nnfb("run", "sim.t_final=1", "hydra.run.dir=outputs/one", cwd=cwd)
+    assert run.returncode == 0, run.stderr
+    sweep = nnfb("run", "-m", "controller=pd,nn", "gains.Kv=10,-1", "sim.t_final=1",
+                 "hydra.sweep.dir=multirun/s", cwd=cwd)
+    assert sweep.returncode == 1, sweep.stderr  # two members refused
+    return cwd, cwd / "outputs" / "one", cwd / "multirun" / "s"
+
+
+def test_load_run_round_trips_the_run_folder(folders):
+    _, run, _ = folders
+    frame = nnfbctl.load_run(run)
+    table = pq.read_table(run / "timeseries.parquet")
+    assert frame.index.name == "t"
+    np.testing.assert_array_equal(frame.index, table.column("t").to_numpy())
+    assert list(frame.columns) == [c for c in table.column_names if c != "t"]
+    for name in frame.columns:
+        np.testing.assert_array_equal(frame[name], table.column(name).to_numpy())
+    assert frame.attrs["metrics"] == json.loads((run / "metrics.json").read_text())
+    config = yaml.safe_load(table.schema.metadata[b"nnfb.config"])
+    assert frame.attrs["config"] == config and config["sim"]["t_final"] == 1
+    assert frame.attrs["status"] == "ok" and frame.attrs["overrides"] == ["sim.t_final=1"]
+
+
+def test_trajectory_to_pandas_matches_its_columns():
+    import jax.numpy as jnp
+
+    from nnfbctl.controllers.pd import PD
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    traj = nnfbctl.simulate(TwoLinkArm.create(), PD.create(20 * jnp.eye(2), 5 * jnp.eye(2)),
+                            Sinusoid.lewis(), t_final=0.2)
+    frame = traj.to_pandas()
+    columns = traj.columns()
+    np.testing.assert_array_equal(frame.index, columns.pop("t"))
+    assert list(frame.columns) == list(columns)
+    np.testing.assert_array_equal(frame["e_2"], traj["e"][:, 1])
+    assert frame.attrs["status"] == "ok"
+
+
+def test_load_sweep_has_typed_columns_and_member_numbers(folders):
+    _, _, sweep = folders
+    frame = nnfbctl.load_sweep(sweep)
+    assert list(frame.index) == [0, 1, 2, 3] and frame.index.name == "member"
+    assert frame["gains.Kv"].dtype == np.float64 and frame["rms_e"].dtype == np.float64
+    assert list(frame["controller"]) == ["pd", "pd", "nn", "nn"]
+    assert list(frame["gains.Kv"]) == [10.0, -1.0, 10.0, -1.0]
+    assert list(frame["status"]) == ["ok", "failed", "ok", "failed"]
+    assert frame["rms_e"].isna().tolist() == [False, True, False, True]
+    assert frame.attrs["swept"] == ["controller", "gains.Kv"]
+    for member, folder in frame["folder"].items():
+        metrics = json.loads((sweep / str(member) / "metrics.json").read_text())
+        assert folder == str(sweep / str(member))
+        assert metrics["status"] == frame.at[member, "status"]
+
+
+def _table(stdout):
+    lines = stdout.splitlines()[1:]
+    header = lines[0].split()
+    return header, [dict(zip(header, line.split(maxsplit=len(header) - 1)))
+                    for line in lines[1:]]
+
+
+def test_summary_sorted_keeps_member_numbers_and_shows_errors(folders):
+    cwd, _, sweep = folders
+    result = nnfb("summary", "multirun/s", "--sort", "rms_e", "--desc", cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    header, rows = _table(result.stdout)
+    assert header[0] == "#" and header[-2:] == ["folder", "error"]
+    frame = nnfbctl.load_sweep(sweep)
+    ok = frame[frame["status"] == "ok"].sort_values("rms_e", ascending=False)
+    assert [r["#"] for r in rows] == [str(m) for m in ok.index] + ["1", "3"]
+    for row in rows:
+        assert row["folder"] == f"multirun/s/{row['#']}"
+        assert row["controller"] == frame.at[int(row["#"]), "controller"]
+    assert rows[-1]["error"].startswith("gains.Kv: must be symmetric positive definite")
+    assert rows[0]["error"] == "-"
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--sort", "nope"], "--sort: no metric 'nope'"),
+    (["--metrics", "rms_e,nope"], "--metrics: no column 'nope'"),
+    (["--plot", "rms_e"], "--plot: needs --x KEY"),
+    (["--plot", "rms_e", "--x", "nope"], "--x: 'nope' is not a swept key"),
+    (["--plot", "status", "--x", "gains.Kv"], "--plot: no numeric metric 'status'"),
+    (["--plot", "rms_e", "--x", "gains.Kv", "-o", "p.unknown"], "-o: 'p.unknown'"),
+])
+def test_summary_refuses_bad_arguments_before_printing(folders, args, message, monkeypatch,
+                                                      capsys):
+    from nnfbctl.cli import main
+
+    cwd, _, _ = folders
+    monkeypatch.chdir(cwd)
+    assert main(["summary", "multirun/s", *args]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and message in err, err
+
+
+def test_run_figure_names_the_run_with_units_and_legends_outside(folders):
+    _, run, _ = folders
+    fig = figures.run_figure(nnfbctl.load_run(run))
+    title = fig._suptitle.get_text()
+    assert str(run) in title and "plant twolink, controller nn" in title
+    assert "overrides: sim.t_final=1" in title
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels[:3] == ["q, qd [rad]", "e = qd − q [rad]", "τ [N·m]"]
+    assert fig.axes[-1].get_xlabel() == "t [s]"
+    fig.canvas.draw()
+    for ax in fig.axes:
+        assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+    matplotlib.pyplot.close(fig)
+
+
+def test_diagnostic_axes_are_readable_for_zero_and_negative_values():
+    fig, axes = matplotlib.pyplot.subplots(3)
+    figures.scale_for(axes[0], [5.0, 1e-3, 1e-9])
+    figures.scale_for(axes[1], [0.0, 2.0, -1e-17, 0.0])
+    figures.scale_for(axes[2], [0.0, 0.0])
+    assert [ax.get_yscale() for ax in axes] == ["log", "symlog", "linear"]
+    matplotlib.pyplot.close(fig)
+
+
+def test_plot_into_a_missing_folder_creates_it(folders, tmp_path):
+    cwd, _, _ = folders
+    out = tmp_path / "new" / "figs" / "run.png"
+    result = nnfb("plot", "outputs/one", "-o", str(out), cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    blocked = nnfb("plot", "outputs/one", "-o", "outputs/one/metrics.json/x.png", cwd=cwd)
+    assert blocked.returncode == 2 and "is a file, not a folder" in blocked.stderr
+    assert blocked.stderr.count("\n") == 1
+
+
+def test_overlay_of_two_runs_has_a_line_per_run_in_every_panel(folders):
+    _, run, sweep = folders
+    fig = figures.overlay_figure([nnfbctl.load_run(run), nnfbctl.load_run(sweep / "2")])
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_ylabel() for ax in panels] == [
+        "e1 [rad]", "e2 [rad]", "τ1 [N·m]", "τ2 [N·m]", "V_norm", "W_norm"]
+    for ax in panels:
+        assert [line.get_label() for line in ax.get_lines()] == ["gains.Kv=20", "gains.Kv=10"]
+    assert "same in all: plant=twolink, controller=nn, sim.t_final=1" in fig._suptitle.get_text()
+    matplotlib.pyplot.close(fig)
+
+
+def test_plot_sweep_members(folders, tmp_path):
+    cwd, _, _ = folders
+    ok = nnfb("plot", "--sweep", "multirun/s", "--members", "0,2", "-o", str(tmp_path / "o.png"),
+              cwd=cwd)
+    assert ok.returncode == 0, ok.stderr
+    assert (tmp_path / "o.png").exists()
+    failed = nnfb("plot", "--sweep", "multirun/s", "--members", "0,1", cwd=cwd)
+    assert failed.returncode == 2 and "multirun/s/1 has no timeseries.parquet" in failed.stderr
+    unknown = nnfb("plot", "--sweep", "multirun/s", "--members", "7", cwd=cwd)
+    assert unknown.returncode == 2 and "no member 7" in unknown.stderr
+
+
+def test_animate_writes_a_gif_with_a_frame_per_step(folders, tmp_path):
+    from PIL import Image
+
+    cwd, _, _ = folders
+    out = tmp_path / "arm.gif"
+    result = nnfb("animate", "outputs/one", "-o", str(out), "--fps", "10", cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    with Image.open(out) as gif:
+        assert gif.n_frames == 11  # t = 0, 0.1, ..., 1 s
+    mp4 = nnfb("animate", "outputs/one", "-o", str(tmp_path / "arm.mp4"), cwd=cwd)
+    if shutil.which("ffmpeg") is None:
+        assert mp4.returncode == 2 and "needs ffmpeg" in mp4.stderr
+        assert not (tmp_path / "arm.mp4").exists()
+    else:
+        assert mp4.returncode == 0, mp4.stderr
+
+
+def test_animate_refuses_a_plant_without_a_drawing(tmp_path):
+    run = nnfb("run", "plant=linear2", "controller=pd", "sim.t_final=0.2",
+               "record.sinks=[parquet]", "hydra.run.dir=outputs/lin", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    result = nnfb("animate", "outputs/lin", cwd=tmp_path)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "plant 'linear2' has no drawing" in result.stderr
+    assert not (tmp_path / "outputs" / "lin" / "animation.gif").exists()
