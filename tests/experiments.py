@@ -1,18 +1,5 @@
-"""Run an experiment file of experiments/ in-process: compose, build, simulate, diagnose."""
+"""Run an experiment file of experiments/ in-process (kept for tests; see nnfbctl.claims)."""
 
-from nnfbctl.config.build import build
-from nnfbctl.config.compose import compose
-from nnfbctl.record.diagnostics import add_pe_level
-from nnfbctl.runner import run_simulation
+from nnfbctl.claims import compose_experiment, run_experiment_file
 
-
-def compose_experiment(name, *overrides):
-    return compose([*([f"experiment={name}"] if name else []), *overrides])
-
-
-def run_experiment_file(name, *overrides):
-    """``(setup, trajectory)`` of ``nnfb run experiment=NAME OVERRIDES``."""
-    setup = build(compose_experiment(name, *overrides))
-    traj = run_simulation(setup)
-    add_pe_level(traj, setup.record["pe_window"])
-    return setup, traj
+__all__ = ["compose_experiment", "run_experiment_file"]

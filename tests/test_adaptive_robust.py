@@ -5,17 +5,15 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from experiments import compose_experiment, run_experiment_file
-from nnfbctl import simulate
+from nnfbctl import claims
+from nnfbctl.claims import compose_experiment, experiment
 from nnfbctl.config.build import build
 from nnfbctl.controllers.adaptive_ct import lyapunov_P
-from nnfbctl.controllers.feedback_linearization import FeedbackLinearization
 from nnfbctl.controllers.modeling_error import gain_condition
 from nnfbctl.errors import ConfigError
 from nnfbctl.plants.lagrange1 import Lagrange1
 from nnfbctl.plants.linear2 import Linear2
 from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.references.sinusoid import Sinusoid
 
 rng = np.random.default_rng(7)
 
@@ -58,17 +56,14 @@ def test_craig_P_solves_the_lyapunov_equation_and_matches_004():
 
 def test_feedback_linearization_gives_exponential_r():
     """000: with known f, r' = -Kv r exactly (unit inertia)."""
-    plant = Linear2.create(y0=0.3, ydot0=-0.2)
-    kv, lam = 4.0, 2.0
-    traj = simulate(plant, FeedbackLinearization.create(plant, kv * jnp.eye(1), lam * jnp.eye(1)),
-                    Sinusoid.create(n_joints=1), t_final=2.0)
+    traj, kv = claims.feedback_linearization(), claims.FEEDBACK_LINEARIZATION_KV
     r = traj["r"][:, 0]
     np.testing.assert_allclose(r, r[0] * np.exp(-kv * traj.t), atol=1e-9)
 
 
 def test_adaptive_masses_converge_to_truth():
     """000 Fig. 3.4.3 / 004 exercise: m_hat within 1 % of (0.8, 2.3) by t = 10 s, errors -> 0."""
-    _, traj = run_experiment_file("adaptive_masses")
+    _, traj = experiment("adaptive_masses")
     i = at(traj, 10.0)
     assert abs(traj["m1_hat"][i] - 0.8) < 0.01 * 0.8
     assert abs(traj["m2_hat"][i] - 2.3) < 0.01 * 2.3
@@ -77,7 +72,7 @@ def test_adaptive_masses_converge_to_truth():
 
 
 def test_slotine_li_lyapunov_function_is_non_increasing():
-    _, traj = run_experiment_file("adaptive_masses")
+    _, traj = experiment("adaptive_masses")
     V = traj["lyapunov"]
     assert V[0] > 1.0
     assert np.max(np.diff(V)) <= 1e-9 * V[0]
@@ -85,8 +80,8 @@ def test_slotine_li_lyapunov_function_is_non_increasing():
 
 
 def test_no_pe_error_converges_but_estimates_do_not():
-    _, no_pe = run_experiment_file("adaptive_no_pe")
-    _, pe = run_experiment_file("adaptive_masses")
+    _, no_pe = experiment("adaptive_no_pe")
+    _, pe = experiment("adaptive_masses")
     assert np.max(np.abs(no_pe["e"][no_pe.t >= 15])) < 1e-6
     truth = np.array([0.8, 2.3])
     estimate = np.array([no_pe["m1_hat"][-1], no_pe["m2_hat"][-1]])
@@ -97,14 +92,14 @@ def test_no_pe_error_converges_but_estimates_do_not():
 
 
 def test_ct_approx_experiment_bounded_not_zero():
-    _, traj = run_experiment_file("ct_approx_bounded")
+    _, traj = experiment("ct_approx_bounded")
     e = traj["e"][traj.t >= 1.0]
     assert np.max(np.abs(e)) < 0.02
     assert np.all(rms(traj["e"][traj.t >= 15]) > 1e-3)
 
 
 def test_craig_converges_with_estimates_in_their_box():
-    _, traj = run_experiment_file("adaptive_ct_craig")
+    _, traj = experiment("adaptive_ct_craig")
     t, e = traj.t, traj["e"]
     windows = [np.max(np.abs(e[(t >= a) & (t < a + 5)])) for a in range(0, 30, 5)]
     assert all(b < a for a, b in zip(windows, windows[1:])), windows
@@ -119,7 +114,7 @@ def test_craig_converges_with_estimates_in_their_box():
 def test_robust_error_stays_in_a_band_of_size_eps(name):
     """000 Fig. 3.4.6: after the transient, ||r|| is bounded by 2 eps and does not vanish
     (its RMS stays above eps / 10, orders above the adaptive controller's)."""
-    setup, traj = run_experiment_file(name)
+    setup, traj = experiment(name)
     eps = float(setup.controller.eps)
     r_norm = np.linalg.norm(traj["r"][traj.t >= 2.0], axis=1)
     assert r_norm.max() <= 2 * eps
@@ -127,7 +122,7 @@ def test_robust_error_stays_in_a_band_of_size_eps(name):
 
 
 def test_linear_adaptive_recovers_true_parameters():
-    _, traj = run_experiment_file("linear_adaptive")
+    _, traj = experiment("linear_adaptive")
     assert abs(traj["a1_hat"][-1] - 3.0) < 0.03
     assert abs(traj["a2_hat"][-1] - 5.0) < 0.05
     assert np.max(np.abs(traj["r"][traj.t >= 15])) < 1e-3
@@ -137,8 +132,7 @@ def test_modeling_error_tracks_at_least_as_well_as_adaptive():
     """003 Fig. 5: on qd = 0.1 (cos pi t, sin pi t), RMS errors over the 10 s run no larger than
     the conventional adaptive controller's, on each joint; both identify the masses."""
     results = {}
-    for controller in ("modeling_error", "slotine_li"):
-        setup, traj = run_experiment_file("modeling_error_vs_adaptive", f"controller={controller}")
+    for controller, (setup, traj) in claims.modeling_error_vs_adaptive().items():
         results[controller] = rms(traj["e"])
         np.testing.assert_allclose([traj["m1_hat"][-1], traj["m2_hat"][-1]], [0.8, 2.3], rtol=1e-2)
         if controller == "modeling_error":
@@ -190,11 +184,8 @@ def test_adaptive_robust_handles_unmodelled_friction_better_than_adaptive_alone(
     """000 "adaptive plus robust": Coulomb friction (norm sqrt 2) outside the regressor; the
     robust term with the bound F = 3 keeps ||r|| within 2 eps and its RMS under half of what the
     adaptive law alone leaves."""
-    friction = ["plant.friction_coulomb=[1.0,1.0]", "reference=sin", "sim.t_final=15"]
-    _, adaptive = run_experiment_file(None, "controller=adaptive_lip", *friction)
-    setup, both = run_experiment_file(None, "controller=adaptive_robust",
-                                      "controller.bound=[3,0,0]", "controller.eps=0.02",
-                                      *friction)
+    runs = claims.adaptive_robust_friction()
+    (_, adaptive), (setup, both) = runs["adaptive_lip"], runs["adaptive_robust"]
     late = adaptive.t >= 10
     r_adaptive = np.linalg.norm(adaptive["r"][late], axis=1)
     r_both = np.linalg.norm(both["r"][late], axis=1)
@@ -203,6 +194,6 @@ def test_adaptive_robust_handles_unmodelled_friction_better_than_adaptive_alone(
 
 
 def test_craig_lyapunov_function_decreases_overall():
-    _, traj = run_experiment_file("adaptive_ct_craig")
+    _, traj = experiment("adaptive_ct_craig")
     V = traj["lyapunov"]
     assert V[-1] < 0.05 * V[0]

@@ -1,17 +1,9 @@
 """Claims of CATALOG 3.1 and 3.4 (nn) on simulated data, with stated thresholds."""
 
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from nnfbctl import simulate
-from nnfbctl.controllers.computed_torque import ComputedTorque
-from nnfbctl.controllers.lewis_nn import LewisNN
-from nnfbctl.controllers.pd import PD
-from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.references.sinusoid import Sinusoid
-
-I2 = jnp.eye(2)
+from nnfbctl import claims
 
 
 def rms(x):
@@ -21,11 +13,7 @@ def rms(x):
 @pytest.mark.slow
 def test_nn_error_at_least_3x_smaller_than_pd_after_learning():
     """002 Table 1 / 000 Theorem 1: same Kv = 20, Lam = 5, T = 20 s, final 5 s window."""
-    plant, ref = TwoLinkArm.create(), Sinusoid.lewis()
-    final = {}
-    for name, ctrl in (("pd", PD.create(20 * I2, 5 * I2)), ("nn", LewisNN.create(20 * I2, 5 * I2))):
-        traj = simulate(plant, ctrl, ref, t_final=20.0)
-        final[name] = rms(traj["e"][traj.t >= 15.0])
+    final = {name: rms(traj["e"][traj.t >= 15.0]) for name, traj in claims.nn_vs_pd().items()}
     assert np.all(final["pd"] >= 3 * final["nn"]), final
 
 
@@ -33,8 +21,7 @@ def test_nn_error_at_least_3x_smaller_than_pd_after_learning():
 def test_nn_weights_stay_bounded():
     """||W|| and ||V|| plateau: 20 s windows after the transient peak within 5 % of each other
     and below the transient peak."""
-    traj = simulate(TwoLinkArm.create(), LewisNN.create(20 * I2, 5 * I2), Sinusoid.lewis(),
-                    t_final=60.0)
+    traj = claims.nn_weights()
     t = traj.t
     for name in ("W_norm", "V_norm"):
         v = traj[name]
@@ -47,9 +34,7 @@ def test_ct_approx_bounded_but_not_converging():
     """004: m1_hat = 0.85, m2_hat = 2.2, Kp = 100, Kv = 20, qd = sin t: |e| < 0.02 after 1 s,
     and the error does not vanish (final-window RMS above 1e-3 on each joint, no decay
     between 5-10 s and 15-20 s)."""
-    plant = TwoLinkArm.create()
-    ctrl = ComputedTorque.approximate(plant, 100 * I2, 20 * I2, 5 * I2, m1_hat=0.85, m2_hat=2.2)
-    traj = simulate(plant, ctrl, Sinusoid.create(), t_final=20.0)
+    traj = claims.ct_approx()
     t, e = traj.t, traj["e"]
     assert np.max(np.abs(e[t >= 1.0])) < 0.02
     late, later = rms(e[(t >= 5) & (t < 10)]), rms(e[t >= 15])
@@ -59,18 +44,12 @@ def test_ct_approx_bounded_but_not_converging():
 
 def test_ct_with_true_model_tracks_exactly():
     """e'' + Kv e' + Kp e = 0 exactly: after the transient |e| < 1e-6."""
-    plant = TwoLinkArm.create()
-    traj = simulate(plant, ComputedTorque.exact(plant, 100 * I2, 20 * I2, 5 * I2),
-                    Sinusoid.create(), t_final=6.0)
+    traj = claims.ct_exact()
     assert np.max(np.abs(traj["e"][traj.t >= 2.5])) < 1e-6
     assert np.max(np.abs(traj["e"][traj.t < 0.5])) > 1e-2  # there was a transient to remove
 
 
 def test_pd_integral_term_removes_steady_gravity_error():
-    from nnfbctl.references.setpoint import SetPoint
-
-    plant, ref = TwoLinkArm.create(), SetPoint.create((0.5, -0.3))
-    pd = simulate(plant, PD.create(20 * I2, 5 * I2), ref, t_final=20.0)
-    pid = simulate(plant, PD.create(20 * I2, 5 * I2, Ki=50.0), ref, t_final=20.0)
+    pd, pid = claims.pd_integral()["pd"], claims.pd_integral()["pid"]
     assert np.max(np.abs(pd["e"][-1])) > 0.05
     assert np.max(np.abs(pid["e"][-1])) < 1e-3
