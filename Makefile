@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 ARGS ?=
 
 .DEFAULT_GOAL := help
-.PHONY: help install install-ray run test test-fast bench lint view clean
+.PHONY: help install install-ray run test test-fast bench lint view figures clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  make %-12s %s\n", $$1, $$2}'
@@ -41,6 +41,9 @@ lint: $(STAMP)  ## ruff
 
 view: $(STAMP)  ## open the latest run in the Rerun viewer
 	$(BIN)/nnfb view $(ARGS)
+
+figures: $(STAMP)  ## run every experiment, write one figure per claim to docs/figures/
+	$(BIN)/python -m nnfbctl.gallery docs/figures $(ARGS)
 
 clean:  ## remove run outputs and caches (keeps .venv)
 	rm -rf outputs/2* multirun/2* .pytest_cache .ruff_cache

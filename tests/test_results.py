@@ -203,3 +203,20 @@ def test_animate_refuses_a_plant_without_a_drawing(tmp_path):
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "plant 'linear2' has no drawing" in result.stderr
     assert not (tmp_path / "outputs" / "lin" / "animation.gif").exists()
+
+
+def test_gallery_writes_a_claim_figure_and_lists_every_figure_in_the_readme(tmp_path, capsys):
+    from conftest import ROOT
+
+    from nnfbctl import gallery
+
+    assert gallery.main([str(tmp_path), "feedback_linearization"]) == 0
+    png = tmp_path / "feedback_linearization.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size < 300_000
+    assert gallery.main([str(tmp_path), "nope"]) == 2
+    assert "no figure 'nope'" in capsys.readouterr().err
+    readme = (ROOT / "README.md").read_text()
+    committed = {p.stem for p in (ROOT / "docs" / "figures").glob("*.png")}
+    assert committed == set(gallery.FIGURES)
+    for name in gallery.FIGURES:
+        assert f"docs/figures/{name}.png" in readme, name

@@ -26,7 +26,7 @@ OVERLAY_LIMIT = 20
 ANIMATION_SUFFIXES = (".gif", ".mp4")
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -98,7 +98,7 @@ def _legend(ax):
 
 def run_figure(frame):
     """The figure of one run (a :func:`nnfbctl.results.load_run` frame), not saved."""
-    plt = _pyplot()
+    plt = pyplot()
     t = frame.index.to_numpy()
     unit = units(plant_choice(frame))
     n = len(joint_columns(frame, "q"))
@@ -196,7 +196,7 @@ def overlay_panels(frames):
 def overlay_figure(frames, title=None):
     """Several runs (``load_run`` frames) on shared axes, one line per run in every panel that
     the run has; one legend for the figure."""
-    plt = _pyplot()
+    plt = pyplot()
     panels = overlay_panels(frames)
     labels, common = run_labels(frames)
     ncols = 2 if len(panels) > 1 else 1
@@ -256,7 +256,7 @@ def save(fig, out, dpi=110):
     except OSError as err:
         raise ConfigError("-o", f"cannot write {out}: {err.strerror or err}") from None
     finally:
-        _pyplot().close(fig)
+        pyplot().close(fig)
     return out
 
 
@@ -334,7 +334,7 @@ def animate(frame, out, fps=20, speed=1.0, dpi=80):
     actual, desired = arm_points(frame)
     t = frame.index.to_numpy()
     shown = animation_frames(t, fps, speed)
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(4.5, 4.5), layout="constrained")
     reach = 1.1 * max(np.abs(actual).max(), np.abs(desired).max(), 1e-9)
     ax.set(xlim=(-reach, reach), ylim=(-reach, reach), aspect="equal")

@@ -1,0 +1,360 @@
+"""``make figures``: one figure per claim of the sources, written to ``docs/figures/``.
+
+    python -m nnfbctl.gallery [FOLDER] [NAME ...]
+
+Every figure is drawn from the data its claim test checks: the functions of
+:mod:`nnfbctl.claims` (the tests call the same functions), and for ``tune_pd_optuna`` the sweep
+folder of the experiment, read as its test reads it (``summary.parquet`` and Optuna's
+``optimization_results.yaml``). Each figure marks the claim's thresholds.
+"""
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from nnfbctl import claims
+from nnfbctl.record.figures import SI_UNITS, pyplot, save
+
+DPI = 100
+TRUE_MASSES = {"m1_hat": 0.8, "m2_hat": 2.3}
+
+
+def _figure(rows, cols=1, height=2.2, title=""):
+    fig, axes = pyplot().subplots(rows, cols, figsize=(8, height * rows + 0.7), squeeze=False,
+                                   layout="constrained")
+    fig.suptitle(title, fontsize=10)
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    return fig, axes
+
+
+def _legend(ax, **kwargs):
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1), borderaxespad=0,
+              **kwargs)
+
+
+def _abs_error_panels(axes, runs):
+    """``|e_i|`` on a log axis, one panel per joint, one line per run."""
+    for i, ax in enumerate(axes):
+        for k, (label, traj) in enumerate(runs.items()):
+            ax.semilogy(traj.t, np.maximum(np.abs(traj["e"][:, i]), 1e-16), lw=1,
+                        color=f"C{k}", label=label)
+        ax.set_ylabel(f"|e{i + 1}| [{SI_UNITS['position']}]")
+
+
+def _estimates(ax, traj, names=("m1_hat", "m2_hat"), truth=TRUE_MASSES, unit="kg"):
+    for k, name in enumerate(names):
+        ax.plot(traj.t, traj[name], color=f"C{k}", label=name)
+        ax.axhline(truth[name], color=f"C{k}", ls=":", label=f"true {name[:-4]}")
+    ax.set_ylabel(f"estimates [{unit}]" if unit else "estimates")
+
+
+def nn_vs_pd():
+    """002 Table 1: with the same Kv = 20, Lam = 5, the NN controller's RMS error over the
+    final 5 s is at least 3x smaller than PD's on each joint."""
+    runs = claims.nn_vs_pd()
+    final = {k: np.sqrt(np.mean(v["e"][v.t >= 15.0] ** 2, axis=0)) for k, v in runs.items()}
+    ratio = final["pd"] / final["nn"]
+    fig, axes = _figure(2, title="002 Table 1: PD against the Lewis NN controller, Kv = 20, "
+                        f"Lam = 5\nfinal-5-s RMS error PD / NN = {ratio[0]:.1f}, {ratio[1]:.1f}"
+                        " (claim: >= 3)")
+    _abs_error_panels(axes[:, 0], {"PD": runs["pd"], "NN": runs["nn"]})
+    for ax in axes[:, 0]:
+        ax.axvspan(15, 20, color="0.85", label="final window")
+    _legend(axes[0, 0])
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def nn_weights_bounded():
+    """000 Theorem 1: the NN weight norms stay bounded: the maxima over 20-40 s and 40-60 s
+    agree within 5 % and do not exceed the transient's."""
+    traj = claims.nn_weights()
+    fig, axes = _figure(2, title="Lewis NN controller over 60 s: weight norms stay bounded\n"
+                        "bars: maxima over 0-20, 20-40, 40-60 s (claim: last two within 5 %)")
+    for ax, name in zip(axes[:, 0], ("W_norm", "V_norm")):
+        ax.plot(traj.t, traj[name], lw=0.8, label=name)
+        for start in (0, 20, 40):
+            window = (traj.t >= start) & (traj.t < start + 20)
+            ax.hlines(traj[name][window].max(), start, start + 20, color="C3", lw=2,
+                      label="window max" if start == 0 else None)
+        ax.set_ylabel(name)
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def ct_exact():
+    """Computed torque with the true model: e'' + Kv e' + Kp e = 0, so after the transient
+    |e| < 1e-6."""
+    fig, axes = _figure(2, title="Computed torque with the true model: the error equation is "
+                        "linear and exact\nclaim: |e| < 1e-6 after 2.5 s")
+    _abs_error_panels(axes[:, 0], {"computed torque": claims.ct_exact()})
+    for ax in axes[:, 0]:
+        ax.axhline(1e-6, color="C3", ls="--", label="1e-6")
+        ax.axvline(2.5, color="0.5", ls=":")
+    _legend(axes[0, 0])
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def pd_integral():
+    """PD leaves a steady gravity error on a set-point (> 0.05 rad); PID removes it (< 1e-3)."""
+    runs = claims.pd_integral()
+    fig, axes = _figure(2, title="Set-point (0.5, -0.3) against gravity: the integral term "
+                        "removes the steady error\nclaim: final |e| > 0.05 with PD, < 1e-3 with "
+                        "PID (Ki = 50)")
+    _abs_error_panels(axes[:, 0], {"PD": runs["pd"], "PID": runs["pid"]})
+    for ax in axes[:, 0]:
+        ax.axhline(0.05, color="C0", ls=":", label="0.05")
+        ax.axhline(1e-3, color="C1", ls=":", label="1e-3")
+    _legend(axes[0, 0])
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def feedback_linearization():
+    """000: feedback linearization with the known f gives r' = -Kv r exactly."""
+    traj, kv = claims.feedback_linearization(), claims.FEEDBACK_LINEARIZATION_KV
+    r = traj["r"][:, 0]
+    exact = r[0] * np.exp(-kv * traj.t)
+    fig, axes = _figure(2, title=f"Feedback linearization of linear2 (Kv = {kv:g}): "
+                        "r(t) = r(0) exp(-Kv t)\nclaim: equal to 1e-9")
+    axes[0, 0].plot(traj.t, r, label="r (simulated)")
+    axes[0, 0].plot(traj.t, exact, "--", label="r(0) exp(-Kv t)")
+    axes[0, 0].set_ylabel("r [a.u.]")
+    axes[1, 0].semilogy(traj.t, np.maximum(np.abs(r - exact), 1e-18), label="|difference|")
+    axes[1, 0].axhline(1e-9, color="C3", ls="--", label="1e-9")
+    axes[1, 0].set_ylabel("|r - exact|")
+    for ax in axes[:, 0]:
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def adaptive_masses():
+    """000 Fig. 3.4.3: Slotine-Li from m_hat = 0: errors -> 0, m_hat within 1 % of the truth by
+    10 s, Lyapunov function non-increasing."""
+    _, traj = claims.experiment("adaptive_masses")
+    fig, axes = _figure(3, title="adaptive_masses (000 Fig. 3.4.3): Slotine-Li from m_hat = 0"
+                        "\nclaim: m_hat within 1 % of (0.8, 2.3) by 10 s, |e| < 1e-6 after 15 s,"
+                        " V non-increasing")
+    for i in range(2):
+        axes[0, 0].semilogy(traj.t, np.maximum(np.abs(traj["e"][:, i]), 1e-16), lw=1,
+                            label=f"|e{i + 1}|")
+    axes[0, 0].set_ylabel(f"|e| [{SI_UNITS['position']}]")
+    axes[0, 0].axhline(1e-6, color="C3", ls="--", label="1e-6")
+    _estimates(axes[1, 0], traj)
+    axes[1, 0].axvline(10, color="0.5", ls=":", label="t = 10 s")
+    axes[2, 0].semilogy(traj.t, traj["lyapunov"], label="V")
+    axes[2, 0].set_ylabel("Lyapunov function V")
+    for ax in axes[:, 0]:
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def adaptive_no_pe():
+    """004 "reference matters": on a set-point the error converges but the PE level falls to
+    0 and the estimates stop short of the truth; with qd = sin t the PE level stays > 1."""
+    _, no_pe = claims.experiment("adaptive_no_pe")
+    _, pe = claims.experiment("adaptive_masses")
+    fig, axes = _figure(3, title="adaptive_no_pe (004): a set-point is not persistently "
+                        "exciting\nclaim: |e| < 1e-6 after 15 s, estimates > 20 % off, PE level"
+                        " < 1e-6 (> 1 with qd = sin t)")
+    axes[0, 0].semilogy(no_pe.t, np.maximum(np.linalg.norm(no_pe["e"], axis=1), 1e-16),
+                        label="||e||, set-point")
+    axes[0, 0].axhline(1e-6, color="C3", ls="--", label="1e-6")
+    axes[0, 0].set_ylabel(f"||e|| [{SI_UNITS['position']}]")
+    _estimates(axes[1, 0], no_pe)
+    axes[2, 0].plot(no_pe.t, no_pe["pe_level"], label="set-point (adaptive_no_pe)")
+    axes[2, 0].plot(pe.t, pe["pe_level"], label="qd = sin t (adaptive_masses)")
+    axes[2, 0].set_yscale("symlog", linthresh=1e-6)
+    axes[2, 0].axhline(1.0, color="C3", ls=":", label="1")
+    axes[2, 0].set_ylabel("PE level")
+    for ax in axes[:, 0]:
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def ct_approx_bounded():
+    """004 approximate computed torque: |e| < 0.02 after 1 s, but the error does not vanish
+    (final-window RMS > 1e-3)."""
+    _, traj = claims.experiment("ct_approx_bounded")
+    fig, axes = _figure(2, title="ct_approx_bounded (004): computed torque with wrong masses "
+                        "(0.85, 2.2)\nclaim: |e| < 0.02 after 1 s, RMS over 15-20 s > 1e-3")
+    for i, ax in enumerate(axes[:, 0]):
+        ax.plot(traj.t, traj["e"][:, i], lw=0.9, label=f"e{i + 1}")
+        ax.axhspan(-0.02, 0.02, color="C2", alpha=0.12, label="|e| < 0.02")
+        ax.axvline(1.0, color="0.5", ls=":")
+        ax.set_ylim(-0.04, 0.04)
+        ax.set_ylabel(f"e{i + 1} [{SI_UNITS['position']}]")
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def adaptive_ct_craig():
+    """004, Craig 1985: the error falls window by window, the estimates stay in [0.1, 10] and
+    reach the truth, the Lyapunov function decreases overall."""
+    _, traj = claims.experiment("adaptive_ct_craig")
+    t, e = traj.t, traj["e"]
+    starts = np.arange(0, 30, 5)
+    peaks = [np.max(np.abs(e[(t >= a) & (t < a + 5)])) for a in starts]
+    fig, axes = _figure(3, title="adaptive_ct_craig (004, Craig 1985): estimates kept in "
+                        "[0.1, 10] kg\nclaim: max |e| falls every 5-s window (last < 2 % of the "
+                        "first), estimates in the box")
+    axes[0, 0].semilogy(t, np.maximum(np.abs(e).max(axis=1), 1e-16), lw=0.8, label="max_i |e_i|")
+    axes[0, 0].hlines(peaks, starts, starts + 5, color="C3", lw=2, label="window max")
+    axes[0, 0].set_ylabel(f"|e| [{SI_UNITS['position']}]")
+    _estimates(axes[1, 0], traj)
+    axes[1, 0].axhline(0.1, color="k", lw=0.8, ls="--", label="box lower bound 0.1")
+    axes[2, 0].semilogy(t, traj["lyapunov"], label="V")
+    axes[2, 0].set_ylabel("Lyapunov function V")
+    for ax in axes[:, 0]:
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def robust_band():
+    """000 Fig. 3.4.6: after the transient the robust controller keeps ||r|| under 2 eps and
+    its RMS above eps / 10 (the arm, robust_band, and linear2, linear_robust)."""
+    fig, axes = _figure(2, title="robust_band, linear_robust (000 Fig. 3.4.6): r stays in a "
+                        "band of size eps\nclaim: after 2 s, ||r|| <= 2 eps and RMS ||r|| >= "
+                        "eps / 10")
+    for ax, (name, unit) in zip(axes[:, 0], (("robust_band", SI_UNITS["velocity"]),
+                                             ("linear_robust", "a.u."))):
+        setup, traj = claims.experiment(name)
+        eps = float(setup.controller.eps)
+        ax.plot(traj.t, np.linalg.norm(traj["r"], axis=1), lw=0.9, label=f"||r||, {name}")
+        ax.axhline(2 * eps, color="C3", ls="--", label="2 eps")
+        ax.axhline(eps / 10, color="C2", ls=":", label="eps / 10")
+        ax.axvline(2.0, color="0.5", ls=":")
+        ax.set_ylim(0, 4 * eps)
+        ax.set_ylabel(f"||r|| [{unit}]")
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def linear_adaptive():
+    """000 Example 1: on yddot + 3 ydot + 5 y = u the LIP adaptive law recovers W = (3, 5) and
+    r -> 0."""
+    _, traj = claims.experiment("linear_adaptive")
+    fig, axes = _figure(2, title="linear_adaptive (000 Example 1): W_hat -> (3, 5)\nclaim: "
+                        "a1_hat within 0.03 of 3, a2_hat within 0.05 of 5, |r| < 1e-3 after 15 s")
+    _estimates(axes[0, 0], traj, ("a1_hat", "a2_hat"), {"a1_hat": 3.0, "a2_hat": 5.0}, unit="")
+    axes[1, 0].semilogy(traj.t, np.maximum(np.abs(traj["r"][:, 0]), 1e-16), label="|r|")
+    axes[1, 0].axhline(1e-3, color="C3", ls="--", label="1e-3")
+    axes[1, 0].set_ylabel("|r| [a.u.]")
+    for ax in axes[:, 0]:
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def modeling_error_vs_adaptive():
+    """003 Fig. 5: the modeling-error controller's RMS error is no larger than the conventional
+    adaptive controller's on each joint; both identify the masses."""
+    runs = claims.modeling_error_vs_adaptive()
+    rms = {k: np.sqrt(np.mean(traj["e"] ** 2, axis=0)) for k, (_, traj) in runs.items()}
+    ratio = rms["slotine_li"] / rms["modeling_error"]
+    fig, axes = _figure(3, title="modeling_error_vs_adaptive (003 Fig. 5)\nRMS error "
+                        f"slotine_li / modeling_error = {ratio[0]:.1f}, {ratio[1]:.1f} "
+                        "(claim: >= 1); both m_hat within 1 %")
+    _abs_error_panels(axes[:2, 0], {k: traj for k, (_, traj) in runs.items()})
+    for k, (name, (_, traj)) in enumerate(runs.items()):
+        for j, mass in enumerate(("m1_hat", "m2_hat")):
+            axes[2, 0].plot(traj.t, traj[mass], color=f"C{k}", ls=("-", "--")[j],
+                            label=f"{mass}, {name}")
+    for value in TRUE_MASSES.values():
+        axes[2, 0].axhline(value, color="k", lw=0.7, ls=":")
+    axes[2, 0].set_ylabel("estimates [kg]")
+    for ax in axes[:, 0]:
+        _legend(ax)
+    axes[-1, 0].set_xlabel("t [s]")
+    return fig
+
+
+def adaptive_robust_friction():
+    """000 "adaptive plus robust": with unmodelled Coulomb friction the robust term keeps ||r||
+    within 2 eps and its RMS under half of the adaptive law's alone (after 10 s)."""
+    runs = claims.adaptive_robust_friction()
+    setup = runs["adaptive_robust"][0]
+    eps = float(setup.controller.eps)
+    fig, axes = _figure(1, height=3.2, title="Adaptive plus robust (000) against unmodelled "
+                        "Coulomb friction\nclaim: after 10 s, ||r|| <= 2 eps and RMS below half "
+                        "the adaptive law's alone")
+    ax = axes[0, 0]
+    for name, (_, traj) in runs.items():
+        ax.semilogy(traj.t, np.linalg.norm(traj["r"], axis=1), lw=0.9, label=name)
+    ax.axhline(2 * eps, color="C3", ls="--", label="2 eps")
+    ax.axvline(10, color="0.5", ls=":")
+    ax.set_ylabel(f"||r|| [{SI_UNITS['velocity']}]")
+    ax.set_xlabel("t [s]")
+    _legend(ax)
+    return fig
+
+
+def tune_pd_optuna():
+    """Gain tuning with Optuna: the trials of ``experiment=tune_pd_optuna`` in the (Kv, Lam)
+    plane; the best trial is the one Optuna reports."""
+    import yaml
+
+    from nnfbctl.results import load_sweep
+
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "-m", "nnfbctl.cli", "run", "experiment=tune_pd_optuna",
+                        "hydra.sweep.dir=sweep"], cwd=tmp, check=True, capture_output=True)
+        trials = load_sweep(Path(tmp) / "sweep")
+        best = yaml.safe_load((Path(tmp) / "sweep" / "optimization_results.yaml").read_text())
+    fig, axes = _figure(1, 2, height=3.4, title="tune_pd_optuna: Optuna over Kv in [5, 50], "
+                        f"Lam in [1, 20], {len(trials)} trials\nbest: Kv = "
+                        f"{best['best_params']['gains.Kv']:.3g}, Lam = "
+                        f"{best['best_params']['gains.Lam']:.3g}, RMS e (final 5 s) = "
+                        f"{best['best_value']:.3g}")
+    ax, order = axes[0]
+    points = ax.scatter(trials["gains.Kv"], trials["gains.Lam"], c=trials["rms_e_final"],
+                        cmap="viridis_r", norm="log")
+    ax.plot(best["best_params"]["gains.Kv"], best["best_params"]["gains.Lam"], "r*", ms=14,
+            label="best")
+    ax.set(xlabel="Kv", ylabel="Lam")
+    fig.colorbar(points, ax=ax, label=f"RMS e, final 5 s [{SI_UNITS['position']}]")
+    ax.legend(fontsize=8)
+    order.semilogy(trials.index, trials["rms_e_final"], "o-", label="trial")
+    order.semilogy(trials.index, trials["rms_e_final"].cummin(), "r-", label="best so far")
+    order.set(xlabel="trial", ylabel=f"RMS e, final 5 s [{SI_UNITS['position']}]")
+    order.yaxis.set_label_position("right")
+    order.yaxis.tick_right()
+    order.xaxis.get_major_locator().set_params(integer=True)
+    order.legend(fontsize=8)
+    return fig
+
+
+FIGURES = {f.__name__: f for f in (
+    nn_vs_pd, nn_weights_bounded, ct_exact, pd_integral, feedback_linearization,
+    adaptive_masses, adaptive_no_pe, ct_approx_bounded, adaptive_ct_craig, robust_band,
+    linear_adaptive, modeling_error_vs_adaptive, adaptive_robust_friction, tune_pd_optuna)}
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    folder = Path(argv.pop(0)) if argv and argv[0] not in FIGURES else Path("docs/figures")
+    unknown = [name for name in argv if name not in FIGURES]
+    if unknown:
+        print(f"nnfb gallery: error: no figure {unknown[0]!r}; figures: {', '.join(FIGURES)}",
+              file=sys.stderr)
+        return 2
+    for name in argv or FIGURES:
+        out = save(FIGURES[name](), folder / f"{name}.png", dpi=DPI)
+        print(f"{out}  ({out.stat().st_size // 1024} KB)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
