@@ -34,6 +34,12 @@ def read_override_list(run):
     return [str(item) for item in _yaml_load(path.read_text()) or []] if path.exists() else []
 
 
+def split_override(item):
+    """``"+gains.Kv=30"`` -> ``("gains.Kv", "30")``."""
+    key, _, value = item.partition("=")
+    return key.lstrip("+~"), value
+
+
 def _hydra_config(run):
     """``.hydra/config.yaml`` with its interpolations (``${sim.seed}``) resolved."""
     from omegaconf import OmegaConf
@@ -79,7 +85,7 @@ def load_sweep(sweep):
     overridden keys) and ``swept`` (those whose value differs between members)."""
     import pyarrow.parquet as pq
 
-    from nnfbctl.sweep.summary import SUMMARY, collect, read_overrides, to_table
+    from nnfbctl.sweep.summary import SUMMARY, collect, to_table
 
     sweep = Path(sweep)
     path = sweep / SUMMARY
@@ -89,7 +95,8 @@ def load_sweep(sweep):
     if "folder" in frame:
         frame["folder"] = [str(sweep / Path(folder).name) for folder in frame["folder"]]
         for folder in frame["folder"]:
-            overrides.extend(k for k in read_overrides(Path(folder)) if k not in overrides)
+            keys = (split_override(item)[0] for item in read_override_list(folder))
+            overrides.extend(k for k in keys if k not in overrides)
     overrides = [k for k in overrides if k in frame]
     frame.attrs.update(sweep=str(sweep), overrides=overrides,
                        swept=[k for k in overrides if frame[k].astype(str).nunique() > 1])

@@ -44,6 +44,15 @@ def test_load_run_round_trips_the_run_folder(folders):
     assert frame.attrs["status"] == "ok" and frame.attrs["overrides"] == ["sim.t_final=1"]
 
 
+def test_import_nnfbctl_does_not_import_pandas_or_matplotlib():
+    import subprocess
+    import sys
+
+    code = "import sys, nnfbctl; print(sorted({'pandas', 'matplotlib'} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
 def test_trajectory_to_pandas_matches_its_columns():
     import jax.numpy as jnp
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from nnfbctl.errors import ConfigError
 from nnfbctl.record.rerun_recording import BASE_SIGNALS
+from nnfbctl.results import split_override
 
 DIAGNOSTICS = ("lyapunov", "pe_level", "param_error_norm")
 SI_UNITS = {"position": "rad", "velocity": "rad/s", "input": "N·m", "length": "m"}
@@ -149,7 +150,7 @@ def _lookup(config, dotted):
 def _settings(frame, keys):
     """The run's value of each key: a config group's choice or a (resolved) config value."""
     choices = frame.attrs.get("metrics", {}).get("choices", {})
-    given = dict(o.lstrip("+~").partition("=")[::2] for o in frame.attrs.get("overrides", []))
+    given = dict(split_override(item) for item in frame.attrs.get("overrides", []))
     out = {}
     for key in keys:
         if key in choices:
@@ -168,7 +169,7 @@ def run_labels(frames):
     keys = ["plant", "controller"]
     for frame in frames:
         for item in frame.attrs.get("overrides", []):
-            key = item.lstrip("+~").partition("=")[0]
+            key = split_override(item)[0]
             if key not in keys:
                 keys.append(key)
     settings = [_settings(frame, keys) for frame in frames]
