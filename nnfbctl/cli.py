@@ -223,9 +223,10 @@ def cmd_animate(argv):
                         help="simulated seconds per second of animation (default 1)")
     args = parser.parse_args(argv)
     try:
-        if args.fps < 1 or not args.speed > 0:
-            raise ConfigError("--fps/--speed", f"must be >= 1 and > 0, got {args.fps} and "
-                              f"{args.speed}")
+        if args.fps < 1:
+            raise ConfigError("--fps", f"must be an integer >= 1, got {args.fps}")
+        if not args.speed > 0:
+            raise ConfigError("--speed", f"must be > 0, got {args.speed}")
         run = resolve_run(args.run)
         out = figures.check_animation_output(args.output or run / "animation.gif")
         out, frames = figures.animate(load_run(run), out, fps=args.fps, speed=args.speed)
@@ -275,11 +276,12 @@ def cmd_summary(argv):
         sweep = report.resolve_sweep(args.sweep)
         frame = load_sweep(sweep)
         report.check_arguments(frame, sort=args.sort, metrics=metrics, plot=args.plot, x=args.x)
-        out = args.output or sweep / f"{args.plot}_vs_{args.x}.png"
+        if args.output and not args.plot:
+            raise ConfigError("-o", "is where --plot writes; give --plot METRIC --x KEY too")
         if args.plot:
             from nnfbctl.record.figures import check_output
 
-            check_output(out)
+            out = check_output(args.output or sweep / f"{args.plot}_vs_{args.x}.png")
         print(f"sweep: {sweep}  ({len(frame)} members)")
         print(report.table(frame, sort=args.sort, descending=args.desc, metrics=metrics))
         if args.plot:

@@ -116,6 +116,7 @@ def test_summary_sorted_keeps_member_numbers_and_shows_errors(folders):
     (["--plot", "rms_e", "--x", "nope"], "--x: 'nope' is not a swept key"),
     (["--plot", "status", "--x", "gains.Kv"], "--plot: no numeric metric 'status'"),
     (["--plot", "rms_e", "--x", "gains.Kv", "-o", "p.unknown"], "-o: 'p.unknown'"),
+    (["-o", "p.png"], "-o: is where --plot writes"),
 ])
 def test_summary_refuses_bad_arguments_before_printing(folders, args, message, monkeypatch,
                                                       capsys):
