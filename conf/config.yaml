@@ -41,6 +41,10 @@ hydra:
   callbacks:
     sweep_summary:
       _target_: nnfbctl.sweep.summary.SweepSummary
+  hydra_logging:
+    loggers:
+      alembic:  # imported by the Optuna sweeper; its INFO lines are about database migrations
+        level: WARNING
   job_logging:
     formatters:
       simple:

@@ -15,6 +15,7 @@ import argparse
 import json
 import os
 import sys
+import warnings
 from pathlib import Path
 
 SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune")
@@ -24,6 +25,16 @@ GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experim
 def _fail(message, code=2):
     print(f"nnfb: error: {message}", file=sys.stderr)
     return code
+
+
+def quiet_libraries():
+    """No colour codes from Optuna, Rerun or Ray where the output is not a terminal, and no
+    warning from JAX when Ray starts its processes (subprocess forks only to exec at once)."""
+    if not sys.stderr.isatty():
+        os.environ.setdefault("NO_COLOR", "1")
+        os.environ.setdefault("RAY_COLOR_PREFIX", "0")
+    warnings.filterwarnings("ignore", message=r"os\.fork\(\) was called",
+                            category=RuntimeWarning, module="subprocess")
 
 
 def cmd_run(args):
@@ -94,26 +105,37 @@ def cmd_list(argv):
 
 
 def cmd_ls(argv):
-    from nnfbctl.runs import find_runs, read_metrics
+    from nnfbctl.runs import find_entries, read_metrics
 
-    parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs, newest first")
+    parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs and sweeps, newest "
+                                     "first (a sweep is one row: nnfb summary SWEEP lists it)")
     parser.add_argument("-n", type=int, default=20, help="how many (default 20)")
     args = parser.parse_args(argv)
-    runs = find_runs()[: args.n]
-    if not runs:
+    entries = find_entries()[: args.n]
+    if not entries:
         print("no runs yet (outputs/ and multirun/ are empty); try: nnfb run")
         return 0
     rows = [("folder", "plant", "controller", "status", "rms_e", "rms_e_final")]
-    for run in runs:
-        m = read_metrics(run)
-        choices = m.get("choices", {})
-        rows.append((str(run), choices.get("plant", "?"), choices.get("controller", "?"),
-                     m.get("status", "no metrics"), _fmt(m.get("rms_e")),
-                     _fmt(m.get("rms_e_final"))))
+    for folder, members in entries:
+        if members is None:
+            m = read_metrics(folder)
+            choices = m.get("choices", {})
+            rows.append((str(folder), choices.get("plant", "?"), choices.get("controller", "?"),
+                         m.get("status", "no metrics"), _fmt(m.get("rms_e")),
+                         _fmt(m.get("rms_e_final"))))
+        else:
+            metrics = [read_metrics(member) for member in members]
+            rows.append((str(folder), _distinct(metrics, "plant"),
+                         _distinct(metrics, "controller"), f"sweep of {len(members)}", "-", "-"))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     for row in rows:
         print("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
     return 0
+
+
+def _distinct(metrics, group):
+    """The members' choices of a config group, e.g. ``nn`` or ``pd,nn``."""
+    return ",".join(dict.fromkeys(m.get("choices", {}).get(group, "?") for m in metrics))
 
 
 def _fmt(value):
@@ -128,7 +150,7 @@ def cmd_show(argv):
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
     args = parser.parse_args(argv)
     try:
-        run = resolve_run(args.run)
+        run = resolve_run(args.run, needs="metrics.json")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
     print(f"run: {run}")
@@ -156,7 +178,7 @@ def cmd_plot(argv):
     parser.add_argument("-o", "--output", help="PNG path (default: RUN/figure.png)")
     args = parser.parse_args(argv)
     try:
-        run = resolve_run(args.run)
+        run = resolve_run(args.run, needs="timeseries.parquet")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
     if not (run / "timeseries.parquet").exists():
@@ -176,7 +198,7 @@ def cmd_view(argv):
     parser.add_argument("--port", type=int, default=9090, help="web viewer port (default 9090)")
     args = parser.parse_args(argv)
     try:
-        run = resolve_run(args.run)
+        run = resolve_run(args.run, needs="recording.rrd")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
     rrd = run / "recording.rrd"
@@ -223,7 +245,21 @@ def cmd_tune(argv):
 
 
 def main(argv=None):
+    """The ``nnfb`` command; a reader that goes away (``nnfb ls | head``) ends it quietly with
+    the status a shell tool killed by SIGPIPE has (141)."""
+    try:
+        try:
+            return dispatch(argv)
+        finally:
+            sys.stdout.flush()
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # for the exit's flush
+        return 141
+
+
+def dispatch(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
+    quiet_libraries()
     if argv and argv[0] in ("-sc", "--shell-completion"):
         return completion(argv[1:])
     if not argv or argv[0] in ("-h", "--help", "help"):

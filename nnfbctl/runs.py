@@ -1,4 +1,8 @@
-"""Finding and describing run folders (``nnfb ls``, ``show``, ``view``)."""
+"""Finding and describing run folders and sweeps (``nnfb ls``, ``show``, ``plot``, ``view``).
+
+A run folder holds Hydra's ``.hydra``; a sweep folder holds Hydra's ``multirun.yaml`` (or nnfb's
+``summary.parquet``) and its members' run folders.
+"""
 
 import json
 from pathlib import Path
@@ -6,32 +10,86 @@ from pathlib import Path
 from nnfbctl.errors import ConfigError
 from nnfbctl.paths import RUN_ROOTS
 
+SWEEP_MARKERS = ("multirun.yaml", "summary.parquet")
 
-def find_runs(base="."):
-    """Run folders (those holding Hydra's ``.hydra``) under ``outputs/`` and ``multirun/``,
-    newest first."""
+
+def is_sweep(path):
+    path = Path(path)
+    return any((path / marker).exists() for marker in SWEEP_MARKERS)
+
+
+def sweep_of(run):
+    """The sweep folder that ``run`` is a member of, or None."""
+    return next((parent for parent in Path(run).parents if is_sweep(parent)), None)
+
+
+def _started(folder):
+    marker = folder / ".hydra"
+    if not marker.is_dir():
+        marker = next((folder / m for m in SWEEP_MARKERS if (folder / m).exists()), folder)
+    return marker.stat().st_mtime
+
+
+def find_runs(base=".", needs=None):
+    """Run folders under ``outputs/`` and ``multirun/`` (sweep members included), newest first;
+    with ``needs``, only those holding that file."""
     base = Path(base)
     runs = []
     for root in RUN_ROOTS:
         top = base / root
         if top.is_dir():
             runs.extend(p.parent for p in top.glob("**/.hydra") if p.is_dir())
-    return sorted(runs, key=lambda p: (p / ".hydra").stat().st_mtime, reverse=True)
+    if needs:
+        runs = [r for r in runs if (r / needs).exists()]
+    return sorted(runs, key=_started, reverse=True)
 
 
-def resolve_run(name=None, base="."):
+def find_entries(base="."):
+    """Single runs and sweeps (each sweep once, with its members), newest first: the rows of
+    ``nnfb ls``. An entry is ``(folder, members)``, ``members`` None for a single run."""
+    singles, sweeps = [], {}
+    for run in find_runs(base):
+        sweep = sweep_of(run)
+        if sweep is None:
+            singles.append((run, None))
+        else:
+            sweeps.setdefault(sweep, []).append(run)
+    entries = singles + list(sweeps.items())
+    return sorted(entries, key=lambda entry: _started(entry[0]), reverse=True)
+
+
+def _roots():
+    return ", ".join(r + "/" for r in RUN_ROOTS)
+
+
+def not_a_sweep(path):
+    """Refuse a sweep folder where a run folder is wanted, pointing to ``nnfb summary``."""
+    if is_sweep(path) and not (Path(path) / ".hydra").is_dir():
+        members = sorted((p for p in Path(path).iterdir() if (p / ".hydra").is_dir()),
+                         key=lambda p: (len(p.name), p.name))
+        example = f" (or give one member, e.g. {members[0]})" if members else ""
+        raise ConfigError("RUN", f"{path} is a sweep of {len(members)} members, not a run; see: "
+                          f"nnfb summary {path}{example}")
+    return path
+
+
+def resolve_run(name=None, base=".", needs=None):
+    """The run folder ``name`` (a path, or the end of one), or by default the latest run that
+    holds the file ``needs``."""
     if name is None:
-        runs = find_runs(base)
+        runs = find_runs(base, needs)
         if not runs:
-            raise ConfigError("RUN", f"no runs yet under {', '.join(r + '/' for r in RUN_ROOTS)}")
+            what = f"no run with {needs}" if needs and find_runs(base) else "no runs"
+            raise ConfigError("RUN", f"{what} yet under {_roots()}")
         return runs[0]
     path = Path(name)
     if (path / ".hydra").is_dir() or (path / "metrics.json").exists():
         return path
+    if path.is_dir():
+        not_a_sweep(path)
     matches = [r for r in find_runs(base) if str(r).endswith(str(name).rstrip("/"))]
     if not matches:
-        raise ConfigError("RUN", f"no run folder {name!r} (looked in "
-                          f"{', '.join(r + '/' for r in RUN_ROOTS)})")
+        raise ConfigError("RUN", f"no run folder {name!r} (looked in {_roots()})")
     return matches[0]
 
 

@@ -1,6 +1,6 @@
 # Log every 10 steps; write Parquet, Rerun and metrics
 defaults:
-  - /schema/record@_here_
+  - /record_schema@_here_
   - _self_
 every: 10
 final_window: 5.0

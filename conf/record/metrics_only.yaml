@@ -1,6 +1,6 @@
 # Only metrics.json (large sweeps)
 defaults:
-  - /schema/record@_here_
+  - /record_schema@_here_
   - _self_
 every: 10
 final_window: 5.0

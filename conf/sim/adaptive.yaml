@@ -1,6 +1,6 @@
 # Adaptive Dormand-Prince 8(5,3) (scipy) on the same right-hand side, for accuracy checks
 defaults:
-  - /schema/sim@_here_
+  - /sim_schema@_here_
   - _self_
 integrator: dop853
 dt: 0.001

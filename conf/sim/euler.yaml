@@ -1,6 +1,6 @@
 # Fixed-step forward Euler, dt = 0.1 ms
 defaults:
-  - /schema/sim@_here_
+  - /sim_schema@_here_
   - _self_
 integrator: euler
 dt: 0.0001

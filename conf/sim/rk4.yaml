@@ -1,6 +1,6 @@
 # Fixed-step classical Runge-Kutta, dt = 1 ms
 defaults:
-  - /schema/sim@_here_
+  - /sim_schema@_here_
   - _self_
 integrator: rk4
 dt: 0.001

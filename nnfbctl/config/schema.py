@@ -1,5 +1,7 @@
 """Structured-config schemas of the groups without a ``_target_`` (registered in Hydra's
 ConfigStore, so a typo or a wrong type in ``sim``, ``record`` or ``gains`` fails at compose time).
+They are stored at the store's root (``sim_schema``, ...), not in a group: a group would be listed
+among the user's choices by ``nnfb run --help`` and by tab completion.
 
 Component groups (``plant``, ``controller``, ``reference``) are checked against the signature of
 their ``_target_`` instead (:mod:`nnfbctl.config.build`), so a new component needs no schema.
@@ -44,6 +46,6 @@ class GainsSchema:
 
 def register():
     cs = ConfigStore.instance()
-    cs.store(group="schema", name="sim", node=SimSchema)
-    cs.store(group="schema", name="record", node=RecordSchema)
-    cs.store(group="schema", name="gains", node=GainsSchema)
+    cs.store(name="sim_schema", node=SimSchema)
+    cs.store(name="record_schema", node=RecordSchema)
+    cs.store(name="gains_schema", node=GainsSchema)
