@@ -20,6 +20,7 @@ from nnfbctl.sweep.batched import validate_representatives
 register()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 log = logging.getLogger("nnfb")
+SINGLE_RUN_EXIT = {"interrupted": 130, "diverged": 3}  # exit status of a run that stopped early
 
 
 def discard_if_empty(out_dir):
@@ -63,8 +64,8 @@ def task(cfg):
             sys.exit(130)
 
     metrics = run_and_report(run_single) if hc.mode == RunMode.RUN else run_member(run, out_dir)
-    if hc.mode == RunMode.RUN and metrics.get("status") == "interrupted":
-        sys.exit(130)  # the outputs are written; the shell still learns of the Ctrl-C
+    if hc.mode == RunMode.RUN and metrics.get("status") in SINGLE_RUN_EXIT:
+        sys.exit(SINGLE_RUN_EXIT[metrics["status"]])  # the outputs are written all the same
     objective = cfg.get("objective")
     return metrics.get(objective) if objective else metrics
 

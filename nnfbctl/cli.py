@@ -8,6 +8,8 @@
     nnfb list [GROUP]           options of each config group
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
+    nnfb reproduce [RUN]        run a folder's saved config again and compare (exit 1 if not
+                                identical)
     nnfb -sc install=bash       shell completion (eval "$(nnfb -sc install=bash)")
 """
 
@@ -18,7 +20,7 @@ import sys
 import warnings
 from pathlib import Path
 
-SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune")
+SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune", "reproduce")
 GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
 
 
@@ -195,7 +197,8 @@ def cmd_view(argv):
     parser = argparse.ArgumentParser(prog="nnfb view", description="open a run in Rerun")
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
     parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1")
-    parser.add_argument("--port", type=int, default=9090, help="web viewer port (default 9090)")
+    parser.add_argument("--port", type=int, help="web viewer port, the recording served on the "
+                        "next one (default 9090, or free ports where it is taken)")
     args = parser.parse_args(argv)
     try:
         run = resolve_run(args.run, needs="recording.rrd")
@@ -244,6 +247,13 @@ def cmd_tune(argv):
     return errors_cli.run_and_report(lambda: tune_main(argv))
 
 
+def cmd_reproduce(argv):
+    from nnfbctl import errors_cli
+    from nnfbctl.reproduce import main as reproduce_main
+
+    return errors_cli.run_and_report(lambda: reproduce_main(argv))
+
+
 def main(argv=None):
     """The ``nnfb`` command; a reader that goes away (``nnfb ls | head``) ends it quietly with
     the status a shell tool killed by SIGPIPE has (141)."""
@@ -269,7 +279,7 @@ def dispatch(argv=None):
     commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
                 "plot": cmd_plot,
                 "view": cmd_view, "summary": cmd_summary,
-                "tune": cmd_tune}
+                "tune": cmd_tune, "reproduce": cmd_reproduce}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
     return commands[command](rest)

@@ -6,3 +6,10 @@ PROJECT_ROOT = Path(__file__).resolve().parent.parent
 CONF_DIR = PROJECT_ROOT / "conf"
 EXPERIMENTS_DIR = PROJECT_ROOT / "experiments"
 RUN_ROOTS = ("outputs", "multirun")
+
+
+def timestamped_folder(*parts):
+    """``outputs/[PARTS/]DATE/TIME``, named as Hydra names a run folder (``hydra.run.dir``)."""
+    from datetime import datetime
+
+    return Path(RUN_ROOTS[0], *parts, datetime.now().strftime("%Y-%m-%d/%H-%M-%S-%f"))

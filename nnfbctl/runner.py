@@ -9,8 +9,9 @@ from nnfbctl.config.build import build, config_text, job_config
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.progress import progress_bar
 from nnfbctl.record.diagnostics import add_pe_level
-from nnfbctl.record.metrics import compute_metrics, write_metrics
+from nnfbctl.record.metrics import compute_metrics, final_samples, write_metrics
 from nnfbctl.record.versions import versions
+from nnfbctl.runs import recording_id
 
 log = logging.getLogger("nnfb")
 
@@ -47,7 +48,7 @@ def write_outputs(out_dir, traj, setup, config_yaml, choices):
         from nnfbctl.record.rerun_recording import write_recording
 
         write_recording(out_dir / "recording.rrd", traj, setup.plant, config_yaml,
-                        recording_id=out_dir.name)
+                        recording_id=recording_id(out_dir))
     if "metrics" in sinks:
         write_metrics(out_dir / "metrics.json", metrics)
     return metrics
@@ -61,15 +62,24 @@ def _relative(path):
         return path
 
 
-def report(out_dir, metrics):
+def final_window_text(t, final_window):
+    """What the final metrics were taken over: the logged samples in the final window."""
+    if not len(t):
+        return "(no sample logged)"
+    final = t[final_samples(t, final_window)]
+    if len(final) == 1:
+        return f"at t = {final[0]:.4g} s (one logged sample)"
+    return f"over the last {final[-1] - final[0]:.3g} s"
+
+
+def report(out_dir, metrics, t):
     status = metrics["status"]
     joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
     finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
     log.info("run folder: %s", _relative(out_dir))
-    window = min(metrics["final_window"], metrics["t_end"])
-    log.info("status: %s   RMS e over the last %.3g s: [%s]   compile %.2f s, simulate %.3f s",
-             status, window, finals, metrics["compile_seconds"],
-             metrics["simulate_seconds"])
+    log.info("status: %s   RMS e %s: [%s]   compile %.2f s, simulate %.3f s",
+             status, final_window_text(t, metrics["final_window"]), finals,
+             metrics["compile_seconds"], metrics["simulate_seconds"])
     if status == "diverged":
         log.warning("the run diverged at t = %.4g s; its outputs hold the samples up to t = %.4g s",
                     metrics.get("t_diverged", float("nan")), metrics["t_end"])
@@ -92,5 +102,5 @@ def run_experiment(cfg, out_dir, choices=None):
         preload("rerun")
     traj = run_simulation(setup)
     metrics = write_outputs(out_dir, traj, setup, config_text(job), choices or {})
-    report(out_dir, metrics)
+    report(out_dir, metrics, traj.t)
     return metrics

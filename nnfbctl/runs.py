@@ -93,6 +93,15 @@ def resolve_run(name=None, base=".", needs=None):
     return matches[0]
 
 
+def recording_id(folder):
+    """A run's Rerun recording id, unique to its folder: the folder from its run root on
+    (``outputs/DATE/TIME``, ``multirun/DATE/TIME/MEMBER``), else its absolute path."""
+    folder = Path(folder).resolve()
+    parts = folder.parts
+    roots = [i for i, part in enumerate(parts) if part in RUN_ROOTS]
+    return "/".join(parts[roots[-1]:]) if roots else str(folder)
+
+
 def read_metrics(run):
     path = Path(run) / "metrics.json"
     if not path.exists():

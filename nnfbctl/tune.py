@@ -8,6 +8,10 @@ are given as an override line to paste after ``nnfb run``.
 
 Tunable: ``gains.Kv``, ``gains.Lam``, ``gains.Kp`` (the whole matrix scaled) and scalar fields of
 the controller, e.g. ``controller.F``, ``controller.kappa``, ``controller.gamma``.
+
+Each tuning writes a folder ``outputs/tune/DATE/TIME/``: ``steps.parquet`` (one row per step: J,
+the parameters, the gradient norm), ``best.yaml`` (the best J, the tuned overrides and the
+``nnfb run`` line that uses them) and ``config.yaml`` (the composed config tuned from).
 """
 
 import argparse
@@ -20,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.paths import timestamped_folder
 
 
 def _fields_named(obj, name, path=()):
@@ -112,6 +117,30 @@ def adam(value_and_grad, x0, steps, lr, report):
     return best
 
 
+def write_tune_folder(folder, steps, best_value, tuned, overrides, config_yaml):
+    """``steps.parquet``, ``best.yaml`` and ``config.yaml`` of a tuning (see the module doc)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    import yaml
+
+    from nnfbctl.record.atomic import atomic_path
+
+    folder.mkdir(parents=True, exist_ok=True)
+    columns = {name: [row[name] for row in steps] for name in steps[0]} if steps else {}
+    with atomic_path(folder / "steps.parquet") as tmp:
+        pq.write_table(pa.table(columns), tmp)
+    keys = {key for key, _ in tuned}
+    kept = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") not in keys]
+    rounded = {key: float(f"{value:.6g}") for key, value in tuned}
+    best = {"J": best_value, "overrides": rounded,
+            "run": " ".join(["nnfb run", *kept, *(f"{k}={v}" for k, v in rounded.items())])}
+    with atomic_path(folder / "best.yaml") as tmp:
+        tmp.write_text(yaml.safe_dump(best, sort_keys=False, width=10_000))
+    with atomic_path(folder / "config.yaml") as tmp:
+        tmp.write_text(config_yaml)
+    return best
+
+
 def main(argv):
     parser = argparse.ArgumentParser(
         prog="nnfb tune", description="gradient-based tuning through the closed loop",
@@ -123,27 +152,35 @@ def main(argv):
                         help="weight of mean(tau^2) in the objective (default 0)")
     parser.add_argument("--steps", type=int, default=20, help="Adam steps (default 20)")
     parser.add_argument("--lr", type=float, default=0.1, help="step in log-parameter (0.1)")
-    args = parser.parse_args(argv)
-    from nnfbctl.config.build import build
+    args = parser.parse_intermixed_args(argv)
+    from nnfbctl.config.build import build, config_text, job_config
     from nnfbctl.config.compose import compose
 
     keys = [k.strip() for k in args.params.split(",") if k.strip()]
-    setup = build(compose(args.overrides))
+    job = job_config(compose(args.overrides))
+    setup = build(job)
     if setup.sim["integrator"] not in ("rk4", "euler"):
         raise ConfigError("sim.integrator", "tuning needs a fixed-step integrator (rk4, euler)")
     objective, values = make_objective(setup, keys, args.effort)
     value_and_grad = jax.jit(jax.value_and_grad(objective))
     start = time.perf_counter()
+    steps = []
 
     def report(k, x, value, grad, note=""):
+        grad_norm = float(np.linalg.norm(grad))
+        steps.append({"step": k, "J": value, **dict(zip(keys, values(x))),
+                      "grad_norm": grad_norm, "note": note})
         shown = "  ".join(f"{key}={v:.5g}" for key, v in zip(keys, values(x)))
-        print(f"step {k:3d}  J = {value:.6g}  {shown}  |dJ/dlog| = {np.linalg.norm(grad):.3g}"
+        print(f"step {k:3d}  J = {value:.6g}  {shown}  |dJ/dlog| = {grad_norm:.3g}"
               f"  {note}".rstrip(), flush=True)
 
     best_value, best_x = adam(value_and_grad, np.zeros(len(keys)), args.steps, args.lr, report)
-    line = " ".join(f"{key}={v:.6g}" for key, v in zip(keys, values(best_x)))
+    tuned = list(zip(keys, values(best_x)))
+    folder = timestamped_folder("tune")
+    best = write_tune_folder(folder, steps, best_value, tuned, args.overrides, config_text(job))
     print(f"best J = {best_value:.6g} after {time.perf_counter() - start:.1f} s")
-    print(f"tuned overrides: {line}")
+    print(f"tune folder: {folder} (steps.parquet, best.yaml)")
+    print(f"tuned overrides: {' '.join(f'{k}={v}' for k, v in best['overrides'].items())}")
     return 0
 
 

@@ -12,6 +12,11 @@ def _rms(x, axis=0):
     return np.sqrt(np.mean(np.square(x), axis=axis))
 
 
+def final_samples(t, final_window):
+    """Which logged samples lie in the final window (the last ``final_window`` seconds)."""
+    return t >= t[-1] - final_window - 1e-12
+
+
 def compute_metrics(traj, final_window):
     """Per-joint RMS of ``e`` over the run and over the last ``final_window`` seconds, max |e| in
     that window (the whole run if it is shorter), RMS ``tau``, the final value of every
@@ -22,7 +27,7 @@ def compute_metrics(traj, final_window):
         m["t_diverged"] = traj.t_diverged
     if traj.n_samples:
         e, tau = traj["e"], traj["tau"]
-        final = traj.t >= traj.t[-1] - final_window - 1e-12
+        final = final_samples(traj.t, final_window)
         for name, values in (
             ("rms_e", _rms(e)),
             ("rms_e_final", _rms(e[final])),

@@ -1,0 +1,133 @@
+"""``nnfb reproduce RUN``: run a folder's saved config again into a new folder and compare.
+
+The saved job config (``RUN/.hydra/config.yaml``, with the overrides that made it) is simulated
+as it stands, not recomposed from today's ``conf/``. The metrics (timings excluded) and the time
+series of the two folders are compared bit for bit; where they differ the largest absolute
+difference of each column is reported. Exit status 0 if identical, 1 if not, 2 if refused.
+``reproduction.json`` in the new folder records the comparison.
+"""
+
+import argparse
+import json
+import logging
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from nnfbctl.errors import ConfigError
+from nnfbctl.paths import timestamped_folder
+from nnfbctl.record.atomic import atomic_path
+
+TIMINGS = ("compile_seconds", "simulate_seconds")
+SERIES = "timeseries.parquet"
+log = logging.getLogger("nnfb")
+
+
+def _same(a, b):
+    """Equal bit for bit (JSON's text of a float is exact; NaN equals NaN)."""
+    return json.dumps(a) == json.dumps(b)
+
+
+def compare_metrics(old, new):
+    """``{key: (old value, new value)}`` of the metrics that differ, timings excluded."""
+    keys = [k for k in dict.fromkeys([*old, *new]) if k not in TIMINGS]
+    return {k: (old.get(k), new.get(k)) for k in keys if not _same(old.get(k), new.get(k))}
+
+
+def compare_series(old_path, new_path):
+    """``{column: max |old - new|}`` of the columns that differ bit for bit, and a note on
+    columns or rows that are not in both files."""
+    import pyarrow.parquet as pq
+
+    old, new = pq.read_table(old_path), pq.read_table(new_path)
+    common = [n for n in old.column_names if n in new.column_names]
+    only = sorted(set(old.column_names) ^ set(new.column_names))
+    if old.num_rows != new.num_rows:
+        return {}, f"{old.num_rows} rows against {new.num_rows}"
+    differ = {}
+    for name in common:
+        a, b = (t.column(name).to_numpy() for t in (old, new))
+        if a.tobytes() != b.tobytes():
+            differ[name] = float(np.max(np.abs(a - b)))
+    return differ, (f"columns in one file only: {', '.join(only)}" if only else None)
+
+
+def versions_changed(old_path, new_path):
+    """The package versions recorded in the two files, where they differ."""
+    import pyarrow.parquet as pq
+
+    old, new = (json.loads((pq.read_schema(p).metadata or {}).get(b"nnfb.versions", b"{}"))
+                for p in (old_path, new_path))
+    return {k: (old.get(k), new.get(k)) for k in dict.fromkeys([*old, *new])
+            if old.get(k) != new.get(k)}
+
+
+def _show(value):
+    return f"{value:.3g}" if isinstance(value, float) else str(value)
+
+
+def rerun(run, out_dir):
+    """Simulate ``run``'s saved job config into ``out_dir`` as a single run does."""
+    from omegaconf import OmegaConf
+
+    from nnfbctl.runner import run_experiment
+    from nnfbctl.runs import read_metrics
+
+    cfg = OmegaConf.load(run / ".hydra" / "config.yaml")
+    handler = logging.FileHandler(out_dir / "app.log", delay=True)  # no folder if refused
+    log.addHandler(handler)
+    try:
+        metrics = run_experiment(cfg, out_dir, choices=read_metrics(run).get("choices"))
+    finally:
+        log.removeHandler(handler)
+        handler.close()
+    (out_dir / ".hydra").mkdir(exist_ok=True)
+    for name in ("config.yaml", "overrides.yaml"):
+        if (run / ".hydra" / name).exists():
+            shutil.copy2(run / ".hydra" / name, out_dir / ".hydra" / name)
+    return metrics
+
+
+def main(argv):
+    from nnfbctl.runs import read_metrics, resolve_run
+
+    parser = argparse.ArgumentParser(prog="nnfb reproduce", description="run a folder's saved "
+                                     "config again into a new folder and compare the results")
+    parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
+    parser.add_argument("-o", "--output", help="new run folder (default outputs/DATE/TIME)")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stdout)
+    run = resolve_run(args.run, needs=".hydra/config.yaml")
+    if not (run / ".hydra" / "config.yaml").exists():
+        raise ConfigError("RUN", f"{run} has no saved config (.hydra/config.yaml)")
+    out_dir = Path(args.output) if args.output else timestamped_folder()
+    if out_dir.exists() and any(out_dir.iterdir()):
+        raise ConfigError("--output", f"{out_dir} exists and is not empty")
+    print(f"reproducing {run}")
+    metrics = rerun(run, out_dir)
+    differ = compare_metrics(read_metrics(run), metrics)
+    print("metrics (timings excluded): " + (", ".join(
+        f"{k} {_show(a)} -> {_show(b)}" for k, (a, b) in differ.items()) or "identical"))
+    columns, note = {}, None
+    if (run / SERIES).exists() and (out_dir / SERIES).exists():
+        columns, note = compare_series(run / SERIES, out_dir / SERIES)
+        findings = [note] if note else []
+        if columns:
+            findings.append(f"{len(columns)} columns differ, max abs difference: " +
+                            ", ".join(f"{name} {diff:.3g}" for name, diff in columns.items()))
+        print(f"{SERIES}: {'; '.join(findings) or 'identical, bit for bit'}")
+        changed = versions_changed(run / SERIES, out_dir / SERIES)
+        if changed:
+            print("versions differ: " + ", ".join(f"{k} {a} -> {b}"
+                                                  for k, (a, b) in changed.items()))
+    else:
+        print(f"{SERIES}: not compared ({run} has none)")
+    identical = not differ and not columns and note is None
+    with atomic_path(out_dir / "reproduction.json") as tmp:
+        tmp.write_text(json.dumps({"reproduces": str(run), "identical": identical,
+                                   "metrics_differ": sorted(differ),
+                                   "columns_max_abs_difference": columns}, indent=2) + "\n")
+    print(f"{'identical' if identical else 'NOT identical'}: {run} and {out_dir}")
+    return 0 if identical else 1
