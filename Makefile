@@ -4,25 +4,33 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 ARGS ?=
+# pip --quiet still shows setuptools' boxed notice on every editable install: information only
+PIP_INSTALL := PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .DEFAULT_GOAL := help
-.PHONY: help install install-ray run test test-fast bench lint view clean
+.PHONY: help install install-ray install-browser run test test-fast bench lint view clean
 
 help:  ## list the targets
-	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  make %-12s %s\n", $$1, $$2}'
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  make %-16s %s\n", $$1, $$2}'
 	@echo "  (pass overrides with ARGS=, e.g. make run ARGS='controller=pd gains.Kv=30')"
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11)' 2>/dev/null || { echo "need Python 3.11 or newer (make PYTHON=/path/to/python3.11)"; exit 1; }
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(PIP_INSTALL) -e '.[dev]'
 	@touch $(STAMP)
 
 install: $(STAMP)  ## create .venv and install nnfb with its test tools
 
 install-ray: $(STAMP)  ## add the Ray launcher extra (pins cloudpickle<3)
-	$(BIN)/python -m pip install --quiet -e '.[dev,ray]'
+	$(PIP_INSTALL) -e '.[dev,ray]'
+
+install-browser:  ## Debian's Chromium and its driver, for the web viewer's browser test
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq chromium chromium-driver; }
 
 run: $(STAMP)  ## run the default experiment (twolink arm, Lewis NN); ARGS= for overrides
 	$(BIN)/nnfb run $(ARGS)

@@ -5,8 +5,10 @@ Printed: warm simulate time (median), compile time (persistent cache off), cold 
 ``nnfb run`` in a fresh process with a warm persistent cache, and the warm time against scipy
 ``solve_ivp`` (RK45, rtol 1e-8) on the same closed loop.
 
-W2: 1000 runs of W1 with Kv = linspace(5, 50, 1000), as the command
-``nnfb run -m "gains.Kv=range(5,50,0.045)" record.sinks=[metrics]`` (batched launcher): wall time
+W2: 1000 runs of W1 with Kv = 5 + 0.045 i (i = 0 ... 999), as the command
+``nnfb run -m "gains.Kv=range(5,49.9775,0.045)" record.sinks=[metrics]`` (batched launcher; the
+stop is half a step short of 50 because the float 0.045 is a hair under 0.045, so that
+``range(5,50,0.045)`` has 1001 members, 50 included): wall time
 of the whole command run twice (the first compiles unless the persistent cache holds this
 structure already; the second is the everyday case) and the peak of the summed memory of its
 processes; against it the per-process path (one ``nnfb run`` per member, what a hand-written
@@ -109,11 +111,17 @@ def measured(cmd, cwd):
     return seconds, peak
 
 
+def kv_sweep(members):
+    """The override sweeping Kv over ``members`` values 5 + i 45 / members (the stop half a step
+    short of 50, which a float range would otherwise reach)."""
+    step = 45.0 / members
+    return f"gains.Kv=range(5,{50 - step / 2:g},{step:g})"
+
+
 def bench_w2(members, subset):
     exe = str(Path(sys.executable).with_name("nnfb"))
-    step = 45.0 / members
     with tempfile.TemporaryDirectory() as tmp:
-        command = [exe, "run", "-m", f"gains.Kv=range(5,50,{step:g})", "record.sinks=[metrics]"]
+        command = [exe, "run", "-m", kv_sweep(members), "record.sinks=[metrics]"]
         first = measured(command, tmp)
         batched = measured(command, tmp)
         start = time.perf_counter()
@@ -156,7 +164,7 @@ def main(argv=None):
     if args.skip_w2:
         return 0
     w2 = bench_w2(args.members, args.subset)
-    print(f"W2: {args.members} runs of W1, Kv = linspace(5, 50), record.sinks=[metrics]")
+    print(f"W2: {args.members} runs of W1, {kv_sweep(args.members)}, record.sinks=[metrics]")
     line("batched sweep, first (compiles if not cached)", w2["first"], target=TARGET_W2_SECONDS)
     line("batched sweep, again (warm cache)", w2["batched"], target=TARGET_W2_SECONDS)
     line("batched sweep, peak memory (all processes)", w2["peak_mb"] / 1024, unit="GB",

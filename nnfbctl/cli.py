@@ -5,7 +5,7 @@
     nnfb ls [-n N]              recent runs with headline metrics
     nnfb show [RUN]             a run's overrides, config and metrics
     nnfb plot [RUN] [-o PNG]    static figures of a run (angles, errors, torques, learning)
-    nnfb list [GROUP]           options of each config group
+    nnfb list [GROUP] [-v]      options of each config group (-v: whole descriptions)
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
     nnfb reproduce [RUN]        run a folder's saved config again and compare (exit 1 if not
@@ -76,7 +76,7 @@ def completion(args):
 
 
 def describe(path, width=110):
-    """The first comment block of a config file, on one line."""
+    """The first comment block of a config file, on one line (whole if ``width`` is None)."""
     words = []
     for line in Path(path).read_text().splitlines():
         text = line.strip()
@@ -86,15 +86,22 @@ def describe(path, width=110):
             break
         words.append(text.lstrip("#").strip())
     text = " ".join(w for w in words if w)
-    return text if len(text) <= width else text[: width - 3].rsplit(" ", 1)[0] + " ..."
+    if width is None or len(text) <= width:
+        return text
+    return text[: width - 3].rsplit(" ", 1)[0] + " ..."
 
 
 def cmd_list(argv):
+    import textwrap
+
     from nnfbctl.paths import CONF_DIR
 
     parser = argparse.ArgumentParser(prog="nnfb list", description="options of config groups")
     parser.add_argument("group", nargs="?", choices=GROUPS)
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="whole descriptions, each under its option")
     args = parser.parse_args(argv)
+    cut = False
     for group in [args.group] if args.group else GROUPS:
         files = sorted((CONF_DIR / group).glob("*.yaml"))
         print(f"{group}:")
@@ -102,7 +109,16 @@ def cmd_list(argv):
             print("  (none)")
         width = max((len(f.stem) for f in files), default=0)
         for f in files:
-            print(f"  {f.stem:<{width}}  {describe(f)}")
+            if args.verbose:
+                print(f"  {f.stem}")
+                print(textwrap.fill(describe(f, width=None), width=100, initial_indent=" " * 6,
+                                    subsequent_indent=" " * 6))
+            else:
+                print(f"  {f.stem:<{width}}  {describe(f)}")
+                cut = cut or describe(f) != describe(f, width=None)
+    if cut:
+        command = " ".join(word for word in ("nnfb list", args.group, "-v") if word)
+        print(f"({command}: whole descriptions)")
     return 0
 
 

@@ -3,6 +3,7 @@ and divergences are recorded, the summary has the right rows and types."""
 
 import json
 import pickle
+import re
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +38,8 @@ def batched_and_basic(tmp_path_factory):
 
 def test_batched_members_equal_unbatched(batched_and_basic):
     batched, batched_dir, _, basic_dir = batched_and_basic
-    assert "6 jobs as 2 batched simulation(s)" in batched.stdout + batched.stderr
+    assert re.search(r"6 members done in [0-9.]+ s \(2 vectorized simulations\)",
+                     batched.stdout + batched.stderr)
     a_members, b_members = member_dirs(batched_dir), member_dirs(basic_dir)
     assert len(a_members) == len(b_members) == 6
     for a, b in zip(a_members, b_members):
@@ -235,8 +237,9 @@ def test_worker_processes_give_the_same_members(tmp_path):
     single, root_s = sweep(tmp_path, "single", gains, *args)
     assert single.returncode == 0, single.stderr
     assert workers.returncode == 1, workers.stderr
-    assert "Launching 9 jobs in 2 processes" in workers.stdout + workers.stderr
-    assert "Launching 8 jobs\n" in single.stdout + single.stderr
+    assert ("sweep of 9 members, simulated in chunks of up to 1 by 2 processes\n"
+            in workers.stdout + workers.stderr)
+    assert "sweep of 8 members, simulated in chunks of up to 64\n" in single.stdout + single.stderr
     *good, bad = member_dirs(root_w)
     failed = json.loads((bad / "metrics.json").read_text())
     assert failed["status"] == "failed" and "gains.Kv" in failed["error"]
@@ -287,7 +290,7 @@ def test_ctrl_c_stops_a_sweep_with_exit_130(tmp_path):
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
     for line in proc.stdout:
-        if "Launching" in line:
+        if "sweep of" in line:
             break
     time.sleep(1.0)
     proc.send_signal(signal.SIGINT)

@@ -410,8 +410,8 @@ class BatchedSweep(Launcher):
             for m in members:
                 self._prepare(m, metrics_only, as_jobs)
             shared = [m for m in members if m.base is not None]
-            log.info("Launching %d jobs%s%s", len(members),
-                     f" in {len(workers) + 1} processes" if workers else "",
+            log.info("sweep of %d members, simulated in chunks of up to %d%s%s", len(members),
+                     self.chunk_size, f" by {len(workers) + 1} processes" if workers else "",
                      " (metrics only: a large sweep)" if metrics_only else "")
             bounds = share_bounds(len(shared), len(workers))
             own = [m for m in members if m.base is None] + shared[:bounds[1]]
@@ -449,8 +449,8 @@ class BatchedSweep(Launcher):
             if m.job_config is not None:
                 self._job_callbacks(m, ret)
             results.append(ret)
-        log.info("%d jobs as %d batched simulation(s) in %.1f s", len(members), simulations,
-                 time.perf_counter() - start)
+        log.info("%d members done in %.1f s (%d vectorized simulation%s)", len(members),
+                 time.perf_counter() - start, simulations, "" if simulations == 1 else "s")
         return results
 
     def _fast_path_allowed(self):
