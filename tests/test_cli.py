@@ -200,7 +200,7 @@ def test_bash_completion_completes_run_overrides(tmp_path):
     assert "plant=twolink" in out.stdout, out.stderr
     first = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb "})
     assert first.stdout.split() == ["run", "view", "ls", "show", "plot", "list", "summary",
-                                    "tune"]
+                                    "tune", "reproduce"]
 
 
 def test_plot_writes_a_figure(single_run, tmp_path):
