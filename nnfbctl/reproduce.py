@@ -64,8 +64,23 @@ def versions_changed(old_path, new_path):
             if old.get(k) != new.get(k)}
 
 
-def _show(value):
-    return f"{value:.3g}" if isinstance(value, float) else str(value)
+def _difference(key, old, new):
+    numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in (old, new))
+    return f"{key} {abs(old - new):.3g}" if numbers else f"{key} {old} -> {new}"
+
+
+def batched_member(run):
+    """Whether ``run`` is a member of a sweep by the batched launcher: simulated vectorized with
+    other members, which a single run reproduces to round-off only."""
+    import yaml
+
+    from nnfbctl.runs import sweep_of
+
+    sweep = sweep_of(run)
+    if sweep is None or not (sweep / "multirun.yaml").exists():
+        return False
+    config = yaml.safe_load((sweep / "multirun.yaml").read_text())
+    return config["hydra"]["runtime"]["choices"].get("hydra/launcher") == "batched"
 
 
 def rerun(run, out_dir):
@@ -108,8 +123,8 @@ def main(argv):
     print(f"reproducing {run}")
     metrics = rerun(run, out_dir)
     differ = compare_metrics(read_metrics(run), metrics)
-    print("metrics (timings excluded): " + (", ".join(
-        f"{k} {_show(a)} -> {_show(b)}" for k, (a, b) in differ.items()) or "identical"))
+    print("metrics (timings excluded): " + ("identical" if not differ else
+          "differ, by: " + ", ".join(_difference(k, a, b) for k, (a, b) in differ.items())))
     columns, note = {}, None
     if (run / SERIES).exists() and (out_dir / SERIES).exists():
         columns, note = compare_series(run / SERIES, out_dir / SERIES)
@@ -130,4 +145,7 @@ def main(argv):
                                    "metrics_differ": sorted(differ),
                                    "columns_max_abs_difference": columns}, indent=2) + "\n")
     print(f"{'identical' if identical else 'NOT identical'}: {run} and {out_dir}")
+    if not identical and batched_member(run):
+        print(f"({run} is a member of a batched sweep, simulated vectorized with the others: a "
+              "single run agrees with it to round-off, not bit for bit)")
     return 0 if identical else 1

@@ -209,7 +209,7 @@ def test_reproduce_reports_identical_and_the_differences(workspace, tmp_path):
     (tampered / "metrics.json").write_text(json.dumps(metrics))
     differ = nnfb("reproduce", str(tampered), "-o", str(tmp_path / "third"), cwd=cwd)
     assert differ.returncode == 1, differ.stdout + differ.stderr
-    assert re.search(r"metrics \(timings excluded\): rms_e \S+ -> \S+$", differ.stdout, re.M)
+    assert re.search(r"^metrics \(timings excluded\): differ, by: rms_e 1$", differ.stdout, re.M)
     assert "1 columns differ, max abs difference: e_1 0.0025" in differ.stdout
 
     no_config = tmp_path / "bare"
