@@ -23,3 +23,15 @@ def nnfb(*args, cwd, env=None, timeout=300):
     full_env.update(env or {})
     return subprocess.run([str(exe), *args], cwd=cwd, env=full_env, capture_output=True,
                           text=True, timeout=timeout)
+
+
+def viewer_env(tmp_path):
+    """The environment of a viewer process: no display, and Rerun's analytics off (its config in
+    a folder of the test's), so the viewer contacts no host."""
+    from nnfbctl.viewer import rerun_executable
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["XDG_CONFIG_HOME"] = str(tmp_path / "config")
+    subprocess.run([rerun_executable(), "analytics", "disable"], env=env, check=True,
+                   capture_output=True, timeout=60)
+    return env

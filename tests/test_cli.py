@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from conftest import nnfb
+from conftest import nnfb, viewer_env
 
 
 @pytest.fixture(scope="module")
@@ -152,7 +152,7 @@ def test_list_ls_show_and_view_of_a_missing_run(single_run):
         assert "no run folder 'no-such-run'" in missing.stderr
 
 
-def test_view_serves_web_viewer_on_loopback_only(single_run):
+def test_view_serves_web_viewer_on_loopback_only(single_run, tmp_path):
     """Without a display, nnfb view serves the web viewer on 127.0.0.1 and prints its URL."""
     import shutil
     import socket
@@ -163,7 +163,7 @@ def test_view_serves_web_viewer_on_loopback_only(single_run):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env = viewer_env(tmp_path)
     exe = Path(os.sys.executable).with_name("nnfb")
     proc = subprocess.Popen([str(exe), "view", "--port", str(port)], cwd=cwd, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)

@@ -16,7 +16,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 import yaml
-from conftest import ROOT, nnfb
+from conftest import ROOT, nnfb, viewer_env
 
 NNFB = Path(sys.executable).with_name("nnfb")
 
@@ -287,18 +287,6 @@ def test_jax_fork_warning_is_quiet_for_subprocesses_only(tmp_path):
 
 # --- the web viewer -------------------------------------------------------------------------
 
-def _rerun_env(tmp_path):
-    """The environment of a viewer process: no display, Rerun's analytics off (its config in
-    a folder of the test's)."""
-    from nnfbctl.viewer import rerun_executable
-
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    env["XDG_CONFIG_HOME"] = str(tmp_path / "config")
-    subprocess.run([rerun_executable(), "analytics", "disable"], env=env, check=True,
-                   capture_output=True, timeout=60)
-    return env
-
-
 def test_view_refuses_a_taken_port_and_picks_free_ones_by_default(workspace, monkeypatch):
     from nnfbctl import viewer
 
@@ -351,7 +339,7 @@ def test_web_viewer_fetches_and_draws_the_recording_in_chromium(workspace, tmp_p
     from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
 
-    env = _rerun_env(tmp_path)
+    env = viewer_env(tmp_path)
     proc = subprocess.Popen([str(NNFB), "view", "--web", str(workspace["run"])],
                             cwd=workspace["cwd"], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
