@@ -54,7 +54,8 @@ def find_entries(base="."):
             singles.append((run, None))
         else:
             sweeps.setdefault(sweep, []).append(run)
-    entries = singles + list(sweeps.items())
+    entries = singles + [(sweep, sorted(runs, key=lambda p: (len(p.name), p.name)))
+                         for sweep, runs in sweeps.items()]
     return sorted(entries, key=lambda entry: _started(entry[0]), reverse=True)
 
 
