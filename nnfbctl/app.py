@@ -24,6 +24,8 @@ guard.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 Plugins.instantiate_launcher = listing_members(Plugins.instantiate_launcher)
 log = logging.getLogger("nnfb")
+# exit status of a single run that stopped early (130/143 after Ctrl-C/SIGTERM, 3 diverged)
+SINGLE_RUN_EXIT = {"interrupted": interrupts.exit_status, "diverged": lambda: 3}
 
 
 def run_member(run, out_dir):
@@ -67,8 +69,8 @@ def task(cfg):
             sys.exit(interrupts.exit_status())
 
     metrics = run_and_report(run_single) if hc.mode == RunMode.RUN else run_member(run, out_dir)
-    if hc.mode == RunMode.RUN and metrics.get("status") == "interrupted":
-        sys.exit(interrupts.exit_status())  # the outputs are written; the shell learns of it
+    if hc.mode == RunMode.RUN and metrics.get("status") in SINGLE_RUN_EXIT:
+        sys.exit(SINGLE_RUN_EXIT[metrics["status"]]())  # the outputs are written all the same
     objective = cfg.get("objective")
     return metrics.get(objective) if objective else metrics
 

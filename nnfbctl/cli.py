@@ -7,9 +7,11 @@
     nnfb plot [RUN] [-o PNG]    static figures of a run (angles, errors, torques, learning)
     nnfb plot RUN RUN ...       several runs overlaid (also: --sweep DIR [--members 0,3,5])
     nnfb animate [RUN] [-o GIF] the arm's motion as a GIF (or MP4 with ffmpeg)
-    nnfb list [GROUP]           options of each config group
+    nnfb list [GROUP] [-v]      options of each config group (-v: whole descriptions)
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
+    nnfb reproduce [RUN]        run a folder's saved config again and compare (exit 1 if not
+                                identical)
     nnfb -sc install=bash       shell completion (eval "$(nnfb -sc install=bash)")
 """
 
@@ -17,15 +19,27 @@ import argparse
 import json
 import os
 import sys
+import warnings
 from pathlib import Path
 
-SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune", "animate")
+SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune", "animate",
+               "reproduce")
 GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
 
 
 def _fail(message, code=2):
     print(f"nnfb: error: {message}", file=sys.stderr)
     return code
+
+
+def quiet_libraries():
+    """No colour codes from Optuna, Rerun or Ray where the output is not a terminal, and no
+    warning from JAX when Ray starts its processes (subprocess forks only to exec at once)."""
+    if not sys.stderr.isatty():
+        os.environ.setdefault("NO_COLOR", "1")
+        os.environ.setdefault("RAY_COLOR_PREFIX", "0")
+    warnings.filterwarnings("ignore", message=r"os\.fork\(\) was called",
+                            category=RuntimeWarning, module="subprocess")
 
 
 def cmd_run(args):
@@ -70,7 +84,7 @@ def completion(args):
 
 
 def describe(path, width=110):
-    """The first comment block of a config file, on one line."""
+    """The first comment block of a config file, on one line (whole if ``width`` is None)."""
     words = []
     for line in Path(path).read_text().splitlines():
         text = line.strip()
@@ -80,15 +94,22 @@ def describe(path, width=110):
             break
         words.append(text.lstrip("#").strip())
     text = " ".join(w for w in words if w)
-    return text if len(text) <= width else text[: width - 3].rsplit(" ", 1)[0] + " ..."
+    if width is None or len(text) <= width:
+        return text
+    return text[: width - 3].rsplit(" ", 1)[0] + " ..."
 
 
 def cmd_list(argv):
+    import textwrap
+
     from nnfbctl.paths import CONF_DIR
 
     parser = argparse.ArgumentParser(prog="nnfb list", description="options of config groups")
     parser.add_argument("group", nargs="?", choices=GROUPS)
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="whole descriptions, each under its option")
     args = parser.parse_args(argv)
+    cut = False
     for group in [args.group] if args.group else GROUPS:
         files = sorted((CONF_DIR / group).glob("*.yaml"))
         print(f"{group}:")
@@ -96,27 +117,48 @@ def cmd_list(argv):
             print("  (none)")
         width = max((len(f.stem) for f in files), default=0)
         for f in files:
-            print(f"  {f.stem:<{width}}  {describe(f)}")
+            if args.verbose:
+                print(f"  {f.stem}")
+                print(textwrap.fill(describe(f, width=None), width=100, initial_indent=" " * 6,
+                                    subsequent_indent=" " * 6))
+            else:
+                print(f"  {f.stem:<{width}}  {describe(f)}")
+                cut = cut or describe(f) != describe(f, width=None)
+    if cut:
+        command = " ".join(word for word in ("nnfb list", args.group, "-v") if word)
+        print(f"({command}: whole descriptions)")
     return 0
 
 
 def cmd_ls(argv):
     from nnfbctl.results import load_runs, text_table
-    from nnfbctl.runs import find_runs
+    from nnfbctl.runs import find_entries, read_metrics
 
-    parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs, newest first")
+    parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs and sweeps, newest "
+                                     "first (a sweep is one row: nnfb summary SWEEP lists it)")
     parser.add_argument("-n", type=int, default=20, help="how many (default 20)")
     args = parser.parse_args(argv)
-    runs = find_runs()[: args.n]
-    if not runs:
+    entries = find_entries()[: args.n]
+    if not entries:
         print("no runs yet (outputs/ and multirun/ are empty); try: nnfb run")
         return 0
-    frame = load_runs(runs)
+    frame = load_runs([folder for folder, _ in entries])
+    for i, (_, members) in enumerate(entries):
+        if members is not None:  # a sweep: one row, with its members' choices
+            metrics = [read_metrics(member) for member in members]
+            frame.loc[i, ["plant", "controller", "status"]] = [
+                _distinct(metrics, "plant"), _distinct(metrics, "controller"),
+                f"sweep of {len(members)}"]
     print(text_table(frame.reindex(columns=LS_COLUMNS), LS_COLUMNS))
     return 0
 
 
 LS_COLUMNS = ["folder", "plant", "controller", "status", "rms_e", "rms_e_final"]
+
+
+def _distinct(metrics, group):
+    """The members' choices of a config group, e.g. ``nn`` or ``pd,nn``."""
+    return ",".join(dict.fromkeys(m.get("choices", {}).get(group, "?") for m in metrics))
 
 
 def cmd_show(argv):
@@ -127,7 +169,7 @@ def cmd_show(argv):
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
     args = parser.parse_args(argv)
     try:
-        run = resolve_run(args.run)
+        run = resolve_run(args.run, needs="metrics.json")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
     print(f"run: {run}")
@@ -196,7 +238,7 @@ def cmd_plot(argv):
         if args.sweep and args.runs:
             raise ConfigError("RUN", "give run folders or --sweep DIR, not both")
         if len(args.runs) <= 1 and not args.sweep:
-            run = resolve_run(args.runs[0] if args.runs else None)
+            run = resolve_run(args.runs[0] if args.runs else None, needs="timeseries.parquet")
             print(f"figure: {figures.plot_run(run, args.output)}")
             return 0
         runs, sweep = _runs_to_overlay(args)
@@ -232,7 +274,7 @@ def cmd_animate(argv):
             raise ConfigError("--fps", f"must be an integer >= 1, got {args.fps}")
         if not args.speed > 0:
             raise ConfigError("--speed", f"must be > 0, got {args.speed}")
-        run = resolve_run(args.run)
+        run = resolve_run(args.run, needs="timeseries.parquet")
         out = figures.check_animation_output(args.output or run / "animation.gif")
         out, frames = figures.animate(load_run(run), out, fps=args.fps, speed=args.speed)
     except ConfigError as err:
@@ -249,10 +291,11 @@ def cmd_view(argv):
     parser = argparse.ArgumentParser(prog="nnfb view", description="open a run in Rerun")
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
     parser.add_argument("--web", action="store_true", help="serve the web viewer on 127.0.0.1")
-    parser.add_argument("--port", type=int, default=9090, help="web viewer port (default 9090)")
+    parser.add_argument("--port", type=int, help="web viewer port, the recording served on the "
+                        "next one (default 9090, or free ports where it is taken)")
     args = parser.parse_args(argv)
     try:
-        run = resolve_run(args.run)
+        run = resolve_run(args.run, needs="recording.rrd")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
     rrd = run / "recording.rrd"
@@ -303,8 +346,29 @@ def cmd_tune(argv):
     return errors_cli.run_and_report(lambda: tune_main(argv))
 
 
+def cmd_reproduce(argv):
+    from nnfbctl import errors_cli
+    from nnfbctl.reproduce import main as reproduce_main
+
+    return errors_cli.run_and_report(lambda: reproduce_main(argv))
+
+
 def main(argv=None):
+    """The ``nnfb`` command; a reader that goes away (``nnfb ls | head``) ends it quietly with
+    the status a shell tool killed by SIGPIPE has (141)."""
+    try:
+        try:
+            return dispatch(argv)
+        finally:
+            sys.stdout.flush()
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # for the exit's flush
+        return 141
+
+
+def dispatch(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
+    quiet_libraries()
     if argv and argv[0] in ("-sc", "--shell-completion"):
         return completion(argv[1:])
     if not argv or argv[0] in ("-h", "--help", "help"):
@@ -314,7 +378,7 @@ def main(argv=None):
     commands = {"run": cmd_run, "ls": cmd_ls, "show": cmd_show, "list": cmd_list,
                 "plot": cmd_plot, "animate": cmd_animate,
                 "view": cmd_view, "summary": cmd_summary,
-                "tune": cmd_tune}
+                "tune": cmd_tune, "reproduce": cmd_reproduce}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
     return commands[command](rest)

@@ -15,3 +15,10 @@ def display_path(path):
         return path.resolve().relative_to(Path.cwd().resolve())
     except ValueError:
         return path
+
+
+def timestamped_folder(*parts):
+    """``outputs/[PARTS/]DATE/TIME``, named as Hydra names a run folder (``hydra.run.dir``)."""
+    from datetime import datetime
+
+    return Path(RUN_ROOTS[0], *parts, datetime.now().strftime("%Y-%m-%d/%H-%M-%S-%f"))

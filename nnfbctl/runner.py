@@ -14,6 +14,7 @@ from nnfbctl.record.atomic import FileSet
 from nnfbctl.record.diagnostics import add_pe_level
 from nnfbctl.record.metrics import compute_metrics, write_metrics
 from nnfbctl.record.versions import versions
+from nnfbctl.runs import recording_id
 
 log = logging.getLogger("nnfb")
 
@@ -62,7 +63,7 @@ def write_outputs(out_dir, traj, setup, config_yaml, choices):
             from nnfbctl.record.rerun_recording import write_recording
 
             write_recording(out_dir / SINK_FILES["rerun"], traj, setup.plant, config_yaml,
-                            recording_id=out_dir.name, files=files)
+                            recording_id=recording_id(out_dir), files=files)
         if "metrics" in sinks:
             write_metrics(out_dir / SINK_FILES["metrics"], metrics, files)
     return metrics
@@ -76,14 +77,24 @@ def write_status(out_dir, metrics):
         write_metrics(out_dir / SINK_FILES["metrics"], metrics, files)
 
 
+def final_window_text(metrics):
+    """What the final metrics were taken over: the integrator's grid points in the last
+    ``final_window`` seconds of the run."""
+    t_end, window = metrics["t_end"], metrics["final_window"]
+    if t_end <= 0:
+        return "at t = 0 s"
+    if window >= t_end:
+        return f"over the whole run ({t_end:.3g} s)"
+    return f"over the last {window:.3g} s"
+
+
 def report(out_dir, metrics):
     status = metrics["status"]
     joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
     finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
     log.info("run folder: %s", display_path(out_dir))
-    window = min(metrics["final_window"], metrics["t_end"])
-    log.info("status: %s   RMS e over the last %.3g s: [%s]   compile %.2f s, simulate %.3f s",
-             status, window, finals, metrics["compile_seconds"],
+    log.info("status: %s   RMS e %s: [%s]   compile %.2f s, simulate %.3f s",
+             status, final_window_text(metrics), finals, metrics["compile_seconds"],
              metrics["simulate_seconds"])
     if status == "diverged":
         log.warning("the run diverged at t = %.4g s; its outputs hold the samples up to t = %.4g s",
