@@ -15,6 +15,13 @@ defaults:
 # metrics.json key returned to a sweeper that optimizes (e.g. rms_e_final with hydra/sweeper=optuna)
 objective: null
 
+# every controller can run as a sampled-data controller: computed every sample_period seconds (a
+# multiple of sim.dt) and held in between (zero-order hold); sample_delay applies each input one
+# sample later (the computation delay of a digital controller)
+controller:
+  sample_period: null
+  sample_delay: false
+
 hydra:
   help:
     app_name: nnfb run

@@ -87,11 +87,12 @@ def load_sweep(sweep):
     overridden keys) and ``swept`` (those whose value differs between members)."""
     import pyarrow.parquet as pq
 
-    from nnfbctl.sweep.summary import SUMMARY, collect, to_table
+    from nnfbctl.sweep.summary import SUMMARY, collect, members, to_table
 
     sweep = Path(sweep)
     path = sweep / SUMMARY
-    frame = (pq.read_table(path) if path.exists() else to_table(collect(sweep))).to_pandas()
+    frame = (pq.read_table(path) if path.exists() else to_table(collect(members(sweep))))
+    frame = frame.to_pandas()
     frame.index.name = "member"
     overrides = []
     if "folder" in frame:

@@ -81,8 +81,9 @@ def final_window_text(metrics):
     """What the final metrics were taken over: the integrator's grid points in the last
     ``final_window`` seconds of the run."""
     t_end, window = metrics["t_end"], metrics["final_window"]
-    if t_end <= 0:
-        return "at t = 0 s"
+    finals = [v for k, v in metrics.items() if k.startswith("rms_e_final_")]
+    if any(v is None or v != v for v in finals):
+        return "over the final window: none (the run stopped before it)"
     if window >= t_end:
         return f"over the whole run ({t_end:.3g} s)"
     return f"over the last {window:.3g} s"

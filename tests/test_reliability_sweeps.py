@@ -248,16 +248,18 @@ def test_a_number_beyond_a_float_makes_a_text_column():
 
 
 def test_a_summary_that_cannot_be_written_is_an_error(tmp_path):
+    """The place of the summary is taken by a folder: the sweep stops at its start (where the
+    earlier summary is removed) with one line naming the file, before any member runs."""
     root = tmp_path / "multirun" / "nosummary"
     (root / "summary.parquet").mkdir(parents=True)
     result, _ = sweep(tmp_path, "nosummary", "controller=pd", "gains.Kv=10,20",
                       "sim.t_final=0.2", METRICS)
     assert result.returncode == 1, result.stderr
     errors = [line for line in result.stderr.splitlines() if "error" in line.lower()]
-    assert len(errors) == 1 and errors[0].startswith(
-        "nnfb: error: the sweep summary was not written: "), result.stderr
+    assert len(errors) == 1 and errors[0].startswith("nnfb: error: I/O error on ") and (
+        "summary.parquet: Is a directory" in errors[0]), result.stderr
     assert "Traceback" not in result.stderr and "UserWarning" not in result.stderr
-    assert [metrics_of(root / i)["status"] for i in ("0", "1")] == ["ok", "ok"]
+    assert not (root / "0").exists()
 
 
 # --- Part 5: work kept on faults ----------------------------------------------------------

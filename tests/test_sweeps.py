@@ -307,7 +307,7 @@ def test_ctrl_c_stops_a_sweep_with_exit_130(tmp_path):
 
 def test_member_from_resolved_base_equals_hydra_composition():
     """A member of values built from the base resolved once is the config Hydra composes for it,
-    interpolations included (sim.seed feeds plant.seed and controller.seed); the base is left
+    interpolations included (sim.seed feeds world.seed and controller.seed); the base is left
     as it was."""
     from nnfbctl.config.build import job_config
     from nnfbctl.config.compose import compose
@@ -319,5 +319,5 @@ def test_member_from_resolved_base_equals_hydra_composition():
     for values in ({"gains.Kv": 33.0, "sim.seed": 7}, {"plant.m2": 2.0}, {}):
         overrides = ["controller=nn", *(f"{k}={v}" for k, v in values.items())]
         assert resolved.member_job(values) == job_config(compose(overrides)), values
-    assert resolved.member_job({"sim.seed": 7})["plant"]["seed"] == 7
+    assert resolved.member_job({"sim.seed": 7})["world"]["seed"] == 7
     assert job_config(base) == before

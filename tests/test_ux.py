@@ -145,13 +145,13 @@ def test_a_diverged_single_run_exits_3_and_keeps_its_folder(tmp_path):
     assert result.returncode == 3, result.stdout + result.stderr
     metrics = json.loads((tmp_path / "outputs/d/metrics.json").read_text())
     assert metrics["status"] == "diverged" and metrics["t_end"] == 0.0
-    assert "RMS e at t = 0 s (one logged sample)" in result.stdout
+    assert "RMS e over the final window: none (the run stopped before it)" in result.stdout
     assert "over the last 0 s" not in result.stdout
 
 
-def test_final_window_is_reported_over_the_logged_samples(tmp_path):
-    """Samples every 50 x 0.01 s = 0.5 s; the last 0.7 s hold the samples at 1.5 and 2.0 s, so
-    the final metrics span 0.5 s, not 0.7 s."""
+def test_final_window_is_reported_over_the_integrator_grid(tmp_path):
+    """Samples every 50 x 0.01 s = 0.5 s, but the final metrics are taken at the integrator's
+    rate: over the last 0.7 s, not over the two samples logged in it."""
     result = nnfb("run", "controller=pd", "sim.dt=0.01", "record.every=50", "sim.t_final=2",
                   "record.final_window=0.7", "record.sinks=[parquet,metrics]",
                   "hydra.run.dir=outputs/w", cwd=tmp_path)
@@ -159,7 +159,7 @@ def test_final_window_is_reported_over_the_logged_samples(tmp_path):
     t = pq.read_table(tmp_path / "outputs/w/timeseries.parquet").column("t").to_numpy()
     in_window = t[t >= t[-1] - 0.7]
     assert list(in_window) == [1.5, 2.0]
-    assert "RMS e over the last 0.5 s:" in result.stdout
+    assert "RMS e over the last 0.7 s:" in result.stdout
 
 
 def test_tune_takes_overrides_after_options_and_writes_its_folder(tmp_path):

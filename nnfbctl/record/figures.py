@@ -296,10 +296,10 @@ def arm_points(frame):
     from nnfbctl.config.build import build_component
 
     plant = build_component(frame.attrs["config"]["plant"], "plant")
-    if not hasattr(plant.model, "joint_positions"):
+    if plant.drawing(plant.initial_state()[:plant.n_joints]) is None:
         raise ConfigError("RUN", f"plant {plant_choice(frame)!r} has no drawing; "
                           "nnfb animate draws arms (plant=twolink)")
-    positions = jax.vmap(plant.model.joint_positions)
+    positions = jax.vmap(plant.drawing)
     q = frame[joint_columns(frame, "q")].to_numpy()
     qd = frame[joint_columns(frame, "qd")].to_numpy()
     return np.asarray(positions(q)), np.asarray(positions(qd))
