@@ -11,7 +11,6 @@ from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
 from nnfbctl.config.schema import register
-from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
 from nnfbctl.record.metrics import write_metrics
@@ -53,7 +52,7 @@ def task(cfg):
     def run_single():
         try:
             return run()
-        except ConfigError:
+        except Exception:  # refused or failed before writing: no folder is left
             discard_if_empty(out_dir)
             raise
         except KeyboardInterrupt:  # before the simulation started: nothing to keep

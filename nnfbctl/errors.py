@@ -1,6 +1,10 @@
 """Errors that reach the user as one line naming the key and what is allowed."""
 
+from numbers import Number
+
 import numpy as np
+
+SEED_LIMIT = 2**32
 
 
 class ConfigError(ValueError):
@@ -16,32 +20,67 @@ class ConfigError(ValueError):
         return ConfigError(key, str(self).split(": ", 1)[-1] if self.key else str(self))
 
 
+def show(value):
+    """A value as a message shows it: numbers in ``%g`` unless that rounds them (never a
+    300-digit expansion), lists and arrays as lists, strings quoted."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(show(v) for v in value) + "]"
+    if isinstance(value, bool) or not isinstance(value, Number):
+        return repr(value)
+    if isinstance(value, int) and abs(value) < 10**16:
+        return str(value)
+    short = f"{value:g}"
+    return short if float(short) == value else repr(float(value))
+
+
+def numeric_array(key, value, allowed="a number or a list of numbers"):
+    """``value`` as a float array: a number or a (rectangular, nested) list of finite
+    numbers, else a :class:`ConfigError` saying what is ``allowed``."""
+    try:
+        if _holds_non_number(value):
+            raise TypeError
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(key, f"must be {allowed}, got {show(value)}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(key, f"must be finite, got {show(value)}")
+    return arr
+
+
+def _holds_non_number(value):
+    if isinstance(value, list | tuple):
+        return any(_holds_non_number(v) for v in value)
+    return isinstance(value, bool | str | dict) or value is None
+
+
 def require_positive(key, value):
-    arr = np.asarray(value, dtype=float)
-    if not np.all(arr > 0):
-        raise ConfigError(key, f"must be > 0, got {_show(value)}")
+    if not np.all(numeric_array(key, value) > 0):
+        raise ConfigError(key, f"must be > 0, got {show(value)}")
 
 
 def require_nonnegative(key, value):
-    arr = np.asarray(value, dtype=float)
-    if not np.all(arr >= 0):
-        raise ConfigError(key, f"must be >= 0, got {_show(value)}")
+    if not np.all(numeric_array(key, value) >= 0):
+        raise ConfigError(key, f"must be >= 0, got {show(value)}")
+
+
+def require_seed(key, value):
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < SEED_LIMIT:
+        raise ConfigError(key, f"must be an integer from 0 to 2^32 - 1, got {show(value)}")
 
 
 def gain_matrix(key, value, n):
     """A gain as an ``n x n`` symmetric positive definite matrix: a scalar means ``value I``,
     a list of ``n`` a diagonal matrix, a list of ``n`` lists the matrix itself."""
-    arr = np.asarray(value, dtype=float)
+    shapes = f"a scalar, a list of {n} or a {n}x{n} matrix"
+    arr = numeric_array(key, value, allowed=shapes)
     if arr.ndim == 0:
         arr = arr * np.eye(n)
     elif arr.shape == (n,):
         arr = np.diag(arr)
     elif arr.shape != (n, n):
-        raise ConfigError(key, f"must be a scalar, a list of {n} or a {n}x{n} matrix, got {value}")
+        raise ConfigError(key, f"must be {shapes}, got {show(value)}")
     if not np.allclose(arr, arr.T) or np.linalg.eigvalsh(arr).min() <= 0:
-        raise ConfigError(key, f"must be symmetric positive definite, got {_show(value)}")
+        raise ConfigError(key, f"must be symmetric positive definite, got {show(value)}")
     return arr
-
-
-def _show(value):
-    return np.asarray(value).tolist() if not np.isscalar(value) else value

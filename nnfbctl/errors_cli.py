@@ -3,36 +3,94 @@
 import os
 import re
 import sys
+from pathlib import Path
 
+import yaml
 from hydra.errors import HydraException, MissingConfigException
-from omegaconf.errors import OmegaConfBaseException
+from omegaconf.errors import (
+    ConfigAttributeError,
+    ConfigKeyError,
+    InterpolationResolutionError,
+    OmegaConfBaseException,
+)
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
 
 NOISE = re.compile(r"^\s*(full_key|object_type|reference_type|Config search path|\t|provider=|"
                    r"path=|Set the environment variable)")
 
 
-def _innermost_config_error(ex):
+def _innermost(ex, kind):
     while ex is not None:
-        if isinstance(ex, ConfigError):
+        if isinstance(ex, kind):
             return ex
         ex = ex.__cause__ or ex.__context__
     return None
 
 
+def _config_file_option(path):
+    """``experiment=NAME`` (or ``GROUP=NAME``) for a config file, else its path."""
+    path = Path(path).resolve()
+    if path.is_relative_to(EXPERIMENTS_DIR.resolve()):
+        return f"experiment={path.stem}"
+    if path.is_relative_to(CONF_DIR.resolve()):
+        *group, _ = path.relative_to(CONF_DIR.resolve()).parts
+        return f"{'/'.join(group)}={path.stem}" if group else path.name
+    return str(path)
+
+
+def malformed_yaml(err):
+    mark = err.problem_mark or err.context_mark
+    where = _config_file_option(mark.name) if mark else "a config file"
+    line = f" at line {mark.line + 1}" if mark else ""
+    problem = err.problem or err.context or type(err).__name__
+    context = f" ({err.context})" if err.context and err.problem else ""
+    return f"{where}: malformed YAML{line}: {problem}{context}"
+
+
+def interpolation_error(err):
+    """An interpolation that cannot be resolved (missing key, missing environment variable,
+    recursion, unknown resolver, ...), with the key holding it."""
+    raw = err.child_node._value() if err.child_node is not None else None
+    reason = str(err).splitlines()[0]
+    reason = re.sub(r"^\w+ raised while resolving interpolation: ", "", reason).strip("\"'")
+    reason = reason.replace("Recursive interpolation detected", "it refers back to itself")
+    reason = reason.replace("Interpolation key", "key")
+    return f"{err.full_key}: cannot resolve {raw}: {reason}" if raw else f"{err.full_key}: {reason}"
+
+
+def _missing_key(ex):
+    """The key of a ``key=value`` override of a key that does not exist, and the keys allowed
+    there; ``None`` for any other error."""
+    if not isinstance(ex, HydraException):
+        return None
+    key = re.search(r"Could not override '([^']+)'", str(ex))
+    cause = ex.__cause__
+    if not key or not isinstance(cause, ConfigAttributeError | ConfigKeyError):
+        return None
+    parent = cause.parent_node
+    allowed = [k for k in parent.keys() if k not in ("hydra", "_target_")] if parent else []
+    return f"{key.group(1)}: no such key; allowed: {', '.join(map(str, allowed))}"
+
+
 def one_line(ex):
-    config_error = _innermost_config_error(ex)
+    config_error = _innermost(ex, ConfigError)
     if config_error is not None:
         return str(config_error)
+    yaml_error = _innermost(ex, yaml.MarkedYAMLError)
+    if yaml_error is not None:
+        return malformed_yaml(yaml_error)
     if isinstance(ex, MissingConfigException) and ex.options is not None:
         missing = (ex.missing_cfg_file or "").replace("/", "=", 1)
         return f"{missing}: no such option; available: {', '.join(sorted(ex.options))}"
-    text = f"{ex} {ex.__cause__ or ''}"
-    missing_key = re.search(r"Could not override '([^']+)'", text)
+    missing_key = _missing_key(ex)
     if missing_key:
-        return (f"{missing_key.group(1)}: no such key (nnfb run --cfg job shows the keys; "
-                f"+{missing_key.group(1)}=... adds one)")
+        return missing_key
+    unresolved = _innermost(ex, InterpolationResolutionError)
+    if unresolved is not None and unresolved.full_key:
+        return interpolation_error(unresolved)
+    text = f"{ex} {ex.__cause__ or ''}"
     bad_value = re.search(r"Error merging override (\S+)\s*\n?(.*)", text)
     if bad_value and ex.__cause__ is not None:
         return f"{bad_value.group(1)}: {str(ex.__cause__).splitlines()[0]}"

@@ -2,23 +2,40 @@
 
 * Only callables under ``nnfbctl.`` may be named by ``_target_`` (a config cannot run code).
 * A component node's keys are checked against its target's signature (unknown key, wrong type).
-* Values are checked by the components themselves and reported under their group's key.
+* Values are checked by the components themselves and reported under their group's key;
+  every number anywhere must be finite.
+* A run whose log would exceed ``record.max_log_bytes`` is refused before it starts.
 """
 
+import dataclasses
 import functools
 import importlib
 import inspect
+import math
 from dataclasses import dataclass
 from numbers import Number
 
+import jax
 import jax.numpy as jnp
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from nnfbctl.config.schema import INTEGRATORS, SINKS
-from nnfbctl.errors import ConfigError, gain_matrix, require_positive
+from nnfbctl.config.schema import INTEGRATORS, SCHEMAS, SINKS
+from nnfbctl.engine import closed_loop
+from nnfbctl.engine.simulate import step_count
+from nnfbctl.errors import (
+    ConfigError,
+    gain_matrix,
+    numeric_array,
+    require_positive,
+    require_seed,
+    show,
+)
 
 ALLOWED_PREFIX = "nnfbctl."
 COMPONENT_GROUPS = ("plant", "controller", "reference")
+TOP_LEVEL_KEYS = (*COMPONENT_GROUPS, "gains", "sim", "record", "objective")
 
 
 def check_targets(node, path=""):
@@ -60,25 +77,41 @@ def resolve_target(path, key):
     return obj
 
 
-def _type_error(default, value):
-    """A message if ``value`` does not fit the type of the parameter's ``default``."""
+SCALAR_KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
+def _type_error(parameter, value):
+    """A message if ``value`` does not fit the factory ``parameter``: its annotation (``float``,
+    ``int``, ``bool``, ``str``: a single value of that kind) or else the type of its default (a
+    number or a list of numbers for a numeric default; the factory checks the shape)."""
+    kind = parameter.annotation
+    if kind not in SCALAR_KINDS:
+        default = parameter.default
+        kind = next((k for k in (bool, str) if isinstance(default, k)), None)
+        if kind is None and isinstance(default, Number | tuple | list):
+            kind = list
     is_number = isinstance(value, Number) and not isinstance(value, bool)
-    if isinstance(default, bool):
-        return None if isinstance(value, bool) else "must be true or false"
-    if isinstance(default, Number):
-        if is_number:
-            return None
-        if isinstance(value, list) and all(isinstance(v, Number) for v in value):
-            return None
-        return f"must be a number, got {value!r}"
-    if isinstance(default, tuple | list):
-        if is_number or (isinstance(value, list) and all(
-                isinstance(v, Number | list) and not isinstance(v, bool) for v in value)):
-            return None
-        return f"must be a number or a list of numbers, got {value!r}"
-    if isinstance(default, str) and not isinstance(value, str):
-        return f"must be a string, got {value!r}"
-    return None
+    fits = {
+        bool: lambda: isinstance(value, bool),
+        int: lambda: isinstance(value, int) and is_number,
+        float: lambda: is_number,
+        str: lambda: isinstance(value, str),
+        list: lambda: is_number or _is_numeric_list(value),
+    }
+    if kind is None or fits[kind]():
+        return None
+    allowed = SCALAR_KINDS.get(kind, "a number or a list of numbers")
+    return f"must be {allowed}, got {show(value)}"
+
+
+def _is_numeric_list(value):
+    if not isinstance(value, list):
+        return False
+    try:
+        numeric_array(None, value)
+    except ConfigError:
+        return False
+    return True
 
 
 @functools.lru_cache(maxsize=256)
@@ -97,8 +130,8 @@ def build_component(params, group, **context):
     ]
     for key, value in params.items():
         if key not in accepted:
-            raise ConfigError(f"{group}.{key}", f"unknown key; allowed: {', '.join(accepted)}")
-        message = _type_error(signature.parameters[key].default, value)
+            raise ConfigError(f"{group}.{key}", no_such_key(accepted))
+        message = _type_error(signature.parameters[key], value)
         if message:
             raise ConfigError(f"{group}.{key}", message)
     extra = {k: v for k, v in context.items() if k in signature.parameters}
@@ -121,22 +154,118 @@ class Setup:
     record: dict
 
 
+def no_such_key(allowed):
+    return f"no such key; allowed: {', '.join(k for k in allowed if k != '_target_')}"
+
+
+def check_keys(job):
+    """Refuse a group or key the run would silently ignore: an unknown top-level key (an
+    experiment file without its package header puts its keys under ``experiment``), or a key
+    of ``sim``, ``record`` or ``gains`` outside the schema, even when added with ``+``."""
+    for key in job:
+        if key == "experiment":
+            raise experiment_header_error()
+        if key not in TOP_LEVEL_KEYS:
+            raise ConfigError(key, no_such_key(TOP_LEVEL_KEYS))
+    for group in (*COMPONENT_GROUPS, *SCHEMAS):
+        if not isinstance(job.get(group), dict):
+            raise ConfigError(group, f"must be a config group, got {show(job.get(group))}")
+    for group, schema in SCHEMAS.items():
+        allowed = [f.name for f in dataclasses.fields(schema)]
+        for key in job[group]:
+            if key not in allowed:
+                raise ConfigError(f"{group}.{key}", no_such_key(allowed))
+
+
+def experiment_header_error():
+    name = None
+    if HydraConfig.initialized():
+        name = HydraConfig.get().runtime.choices.get("experiment")
+    where = f"experiments/{name}.yaml" if name else "the experiment file"
+    return ConfigError(f"experiment={name}" if name else "experiment",
+                       f"{where} does not start with the line '# @package _global_', without "
+                       "which its keys land under 'experiment.' and are ignored; add it")
+
+
+def check_finite(node, key=""):
+    """Refuse NaN and infinity anywhere in the job: every numeric value of the components and
+    of sim, record and gains must be finite."""
+    if isinstance(node, dict):
+        for name, value in node.items():
+            check_finite(value, f"{key}.{name}" if key else str(name))
+    elif isinstance(node, list):
+        if any(_non_finite(v) for v in node):
+            raise ConfigError(key, f"must be finite, got {show(node)}")
+    elif _non_finite(node):
+        raise ConfigError(key, f"must be finite, got {show(node)}")
+
+
+def _non_finite(value):
+    if isinstance(value, list):
+        return any(_non_finite(v) for v in value)
+    return isinstance(value, float) and not math.isfinite(value)
+
+
 def check_sim(sim):
     if sim["integrator"] not in INTEGRATORS:
         raise ConfigError("sim.integrator", f"must be one of {list(INTEGRATORS)}, "
                           f"got {sim['integrator']!r}")
     for key in ("dt", "t_final", "bound", "rtol", "atol"):
         require_positive(f"sim.{key}", sim[key])
+    require_seed("sim.seed", sim["seed"])
 
 
-def check_record(record, t_final):
+def check_record(record, sim):
     if record["every"] < 1:
-        raise ConfigError("record.every", f"must be an integer >= 1, got {record['every']}")
-    require_positive("record.final_window", record["final_window"])
-    require_positive("record.pe_window", record["pe_window"])
+        raise ConfigError("record.every", f"must be an integer >= 1, got {show(record['every'])}")
+    for key in ("final_window", "pe_window", "max_log_bytes"):
+        require_positive(f"record.{key}", record[key])
     unknown = [s for s in record["sinks"] if s not in SINKS]
     if unknown:
         raise ConfigError("record.sinks", f"unknown sink {unknown[0]!r}; allowed: {list(SINKS)}")
+    step_count(sim["t_final"], sim["dt"], record["every"])
+
+
+_signals_per_sample = {}
+
+
+def signals_per_sample(setup):
+    """Numbers logged per sample (``t`` and every signal's entries), from the components'
+    structure and shapes (traced once per structure)."""
+    components = (setup.plant, setup.controller, setup.reference)
+    leaves, treedef = jax.tree_util.tree_flatten(components)
+    key = (treedef, tuple(np.shape(x) for x in leaves))
+    if key not in _signals_per_sample:
+        def signals(components):
+            y = closed_loop.initial_state(*components[:2])
+            return closed_loop.sample_signals(*components, 0.0, y)
+
+        shapes = jax.tree_util.tree_leaves(jax.eval_shape(signals, components))
+        _signals_per_sample[key] = 1 + sum(math.prod(s.shape) for s in shapes)
+    return _signals_per_sample[key]
+
+
+def check_log_size(setup):
+    """Refuse a run whose log (float64, held in memory, then written) would exceed
+    ``record.max_log_bytes``, before anything is computed."""
+    sim, record = setup.sim, setup.record
+    samples = step_count(sim["t_final"], sim["dt"], record["every"]) // record["every"] + 1
+    signals = signals_per_sample(setup)
+    size = samples * signals * 8
+    if size > record["max_log_bytes"]:
+        plan = f"{show(sim['t_final'])} / ({show(sim['dt'])} x {record['every']}) + 1"
+        raise ConfigError("sim.t_final", f"the log would hold {samples:.3g} samples (t_final / "
+                          f"(dt x record.every) + 1 = {plan}) x {signals} signals "
+                          f"({byte_size(size)}); the limit is record.max_log_bytes = "
+                          f"{byte_size(record['max_log_bytes'])} (raise it, or log less often "
+                          "with record.every)")
+
+
+def byte_size(n):
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n:.0f} B"
 
 
 def build_gains(gains, n):
@@ -183,12 +312,16 @@ def build(cfg):
     config or its :func:`job_config`."""
     job = cfg if isinstance(cfg, dict) else job_config(cfg)
     check_targets(job)
+    check_keys(job)
+    check_finite(job)
     sim, record = job["sim"], job["record"]
     check_sim(sim)
-    check_record(record, sim["t_final"])
+    check_record(record, sim)
     plant = shared_component(job["plant"], "plant")
     n = plant.n_joints
     gains = build_gains(job["gains"], n)
     reference = shared_component(job["reference"], "reference", n_joints=n)
     controller = build_component(job["controller"], "controller", plant=plant, **gains)
-    return Setup(plant, controller, reference, dict(sim), dict(record))
+    setup = Setup(plant, controller, reference, dict(sim), dict(record))
+    check_log_size(setup)
+    return setup

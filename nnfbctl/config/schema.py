@@ -32,6 +32,8 @@ class RecordSchema:
     final_window: float = 5.0  # seconds at the end over which final metrics are taken
     pe_window: float = 2.0  # sliding window of the persistence-of-excitation level
     sinks: list[str] = field(default_factory=lambda: list(SINKS))
+    # a run whose log (samples x signals x 8 bytes, held in memory) would be larger is refused
+    max_log_bytes: float = 2e9
 
 
 @dataclass
@@ -42,8 +44,10 @@ class GainsSchema:
     Kp: Any = 100.0
 
 
+SCHEMAS = {"sim": SimSchema, "record": RecordSchema, "gains": GainsSchema}
+
+
 def register():
     cs = ConfigStore.instance()
-    cs.store(group="schema", name="sim", node=SimSchema)
-    cs.store(group="schema", name="record", node=RecordSchema)
-    cs.store(group="schema", name="gains", node=GainsSchema)
+    for group, schema in SCHEMAS.items():
+        cs.store(group="schema", name=group, node=schema)

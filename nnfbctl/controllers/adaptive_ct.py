@@ -26,7 +26,7 @@ from nnfbctl.controllers.base import (
     filtered_errors,
     parameter_vector,
 )
-from nnfbctl.errors import ConfigError
+from nnfbctl.errors import ConfigError, numeric_array, show
 from nnfbctl.linalg import mv
 from nnfbctl.plants.mechanical import solve_inertia
 from nnfbctl.pytree import component, static
@@ -73,7 +73,7 @@ class AdaptiveComputedTorque:
 
     @classmethod
     def create(cls, plant, Kp, Kv, Lam, Gamma=10.0, theta0=(0.5, 1.5), lower=0.1, upper=10.0,
-               Q=None, estimate_friction=False):
+               Q=None, estimate_friction: bool = False):
         names = plant.model.parameter_names(estimate_friction)
         theta0 = parameter_vector("theta0", theta0, names)
         lower = parameter_vector("lower", lower, names)
@@ -81,10 +81,9 @@ class AdaptiveComputedTorque:
         if not np.all(lower < upper):
             raise ConfigError("lower", f"must be below upper for every parameter {list(names)}")
         if not np.all((lower <= theta0) & (theta0 <= upper)):
-            raise ConfigError("theta0", f"the box [lower, upper] = [{np.asarray(lower).tolist()}, "
-                              f"{np.asarray(upper).tolist()}] excludes the initial estimate "
-                              f"{np.asarray(theta0).tolist()}")
-        P = lyapunov_P(Kp, Kv, None if Q is None else np.asarray(Q, float))
+            raise ConfigError("theta0", f"the box [lower, upper] = [{show(lower)}, "
+                              f"{show(upper)}] excludes the initial estimate {show(theta0)}")
+        P = lyapunov_P(Kp, Kv, None if Q is None else numeric_array("Q", Q, "a matrix"))
         return cls(plant.model, Kp, Kv, Lam, adaptation_gain("Gamma", Gamma, len(names)),
                    jnp.asarray(P), lower, upper, theta0, names, bool(estimate_friction))
 

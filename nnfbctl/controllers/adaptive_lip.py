@@ -39,7 +39,7 @@ class AdaptiveLIP:
     estimate_friction: bool = static(False)
 
     @classmethod
-    def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction=False):
+    def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction: bool = False):
         names = plant.model.parameter_names(estimate_friction)
         Gamma = adaptation_gain("Gamma", Gamma, len(names))
         return cls(plant.model, Kv, Lam, Gamma, jnp.linalg.inv(Gamma),

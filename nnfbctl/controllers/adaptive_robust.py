@@ -22,8 +22,8 @@ class AdaptiveRobust:
     eps: jnp.ndarray
 
     @classmethod
-    def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction=False,
-               bound=(0.5, 0.0, 0.0), bound_zeta=0.0, eps=0.05):
+    def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction: bool = False,
+               bound=(0.5, 0.0, 0.0), bound_zeta: float = 0.0, eps: float = 0.05):
         require_positive("eps", eps)
         adaptive = AdaptiveLIP.create(plant, Kv, Lam, Gamma, theta0, estimate_friction)
         return cls(adaptive, BoundingFunction.create(bound, bound_zeta), jnp.asarray(eps, float))

@@ -21,7 +21,7 @@ from typing import NamedTuple
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, gain_matrix
+from nnfbctl.errors import ConfigError, gain_matrix, numeric_array, show
 from nnfbctl.linalg import mv
 
 NO_STATE = jnp.zeros(0)
@@ -53,11 +53,12 @@ def estimate_signals(names, theta):
 
 def parameter_vector(key, value, names):
     """Initial estimates: a scalar for all, or one value per parameter."""
-    arr = np.asarray(value, dtype=float)
+    allowed = f"a number or one value per parameter {list(names)}"
+    arr = numeric_array(key, value, allowed=allowed)
     if arr.ndim == 0:
         arr = np.full(len(names), float(arr))
     if arr.shape != (len(names),):
-        raise ConfigError(key, f"needs one value per parameter {list(names)}, got {value}")
+        raise ConfigError(key, f"must be {allowed}, got {show(value)}")
     return jnp.asarray(arr)
 
 
@@ -66,11 +67,17 @@ def nominal_model(model, nominal):
     if not nominal:
         return model
     known = set(model.parameter_names(True))
-    for name in nominal:
+    values = []
+    for name, value in nominal.items():
+        key = f"nominal.{name}"
         if name not in known:
-            raise ConfigError(f"nominal.{name}", f"not a parameter of the plant; allowed: "
+            raise ConfigError(key, f"not a parameter of the plant; allowed: "
                               f"{', '.join(sorted(known))}")
-    return model.with_parameters(tuple(nominal), tuple(nominal.values()))
+        arr = numeric_array(key, value, allowed="a number")
+        if arr.ndim:
+            raise ConfigError(key, f"must be a number, got {show(value)}")
+        values.append(arr)
+    return model.with_parameters(tuple(nominal), values)
 
 
 def adaptation_gain(key, value, p):

@@ -31,7 +31,7 @@ class ComputedTorque:
         return cls(plant.model, Kp, Kv, Lam)
 
     @classmethod
-    def approximate(cls, plant, Kp, Kv, Lam, m1_hat=0.85, m2_hat=2.2):
+    def approximate(cls, plant, Kp, Kv, Lam, m1_hat: float = 0.85, m2_hat: float = 2.2):
         """``ct_approx``: the plant's structure with estimated masses."""
         if set(MASSES) - set(plant.model.parameter_names()):
             raise ConfigError("m1_hat", "ct_approx estimates the masses m1, m2 of the two-link "

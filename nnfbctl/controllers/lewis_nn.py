@@ -19,7 +19,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import tracking_errors
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
+from nnfbctl.errors import (
+    ConfigError,
+    require_nonnegative,
+    require_positive,
+    require_seed,
+    show,
+)
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.pytree import component
@@ -41,14 +47,16 @@ class LewisNN:
     V0: jnp.ndarray
 
     @classmethod
-    def create(cls, Kv, Lam, hidden=10, F=50.0, G=10.0, kappa=0.1, Kz=0.1, Zm=20.0,
-               V_init_scale=1.0, seed=0):
+    def create(cls, Kv, Lam, hidden: int = 10, F: float = 50.0, G: float = 10.0,
+               kappa: float = 0.1, Kz: float = 0.1, Zm: float = 20.0, V_init_scale: float = 1.0,
+               seed: int = 0):
         for key, value in (("F", F), ("G", G), ("kappa", kappa)):
             require_positive(key, value)
         for key, value in (("Kz", Kz), ("Zm", Zm), ("V_init_scale", V_init_scale)):
             require_nonnegative(key, value)
         if int(hidden) != hidden or hidden < 1:
-            raise ConfigError("hidden", f"must be an integer >= 1, got {hidden}")
+            raise ConfigError("hidden", f"must be an integer >= 1, got {show(hidden)}")
+        require_seed("seed", seed)
         n = Kv.shape[0]
         n_inputs = 5 * n + 1
         rng = np.random.default_rng(seed)

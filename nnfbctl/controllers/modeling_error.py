@@ -82,7 +82,7 @@ class ModelingError:
     uses_acceleration = True
 
     @classmethod
-    def create(cls, plant, Kp, Kv, Lam, gamma=1.0, h=0.0, theta0=0.0):
+    def create(cls, plant, Kp, Kv, Lam, gamma: float = 1.0, h: float = 0.0, theta0=0.0):
         require_positive("gamma", gamma)
         require_nonnegative("h", h)
         names = plant.model.parameter_names()

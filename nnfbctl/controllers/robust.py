@@ -13,7 +13,13 @@ size about ``eps``.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, filtered_errors, nominal_model
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
+from nnfbctl.errors import (
+    ConfigError,
+    numeric_array,
+    require_nonnegative,
+    require_positive,
+    show,
+)
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component
 
@@ -27,12 +33,13 @@ class BoundingFunction:
 
     @classmethod
     def create(cls, rho, rho_zeta=0.0):
-        rho = jnp.asarray(rho, float)
+        allowed = "a list [rho0, rho1, rho2]"
+        rho = numeric_array("bound", rho, allowed=allowed)
         if rho.shape != (3,):
-            raise ConfigError("bound", f"must be [rho0, rho1, rho2], got {rho.tolist()}")
+            raise ConfigError("bound", f"must be {allowed}, got {show(rho)}")
         require_nonnegative("bound", rho)
         require_nonnegative("bound_zeta", rho_zeta)
-        return cls(rho, jnp.asarray(rho_zeta, float))
+        return cls(jnp.asarray(rho), jnp.asarray(rho_zeta, float))
 
     def __call__(self, meas, err):
         x = jnp.sqrt(meas.q @ meas.q + meas.qdot @ meas.qdot)
@@ -54,8 +61,8 @@ class Robust:
     eps: jnp.ndarray
 
     @classmethod
-    def create(cls, plant, Kv, Lam, nominal=None, bound=(0.0, 3.2, 0.0), bound_zeta=0.0,
-               eps=0.05):
+    def create(cls, plant, Kv, Lam, nominal=None, bound=(0.0, 3.2, 0.0),
+               bound_zeta: float = 0.0, eps: float = 0.05):
         require_positive("eps", eps)
         return cls(nominal_model(plant.model, nominal), Kv, Lam,
                    BoundingFunction.create(bound, bound_zeta), jnp.asarray(eps, float))

@@ -23,6 +23,7 @@ import numpy as np
 from nnfbctl.engine import closed_loop
 from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.engine.integrators import STEPPERS
+from nnfbctl.errors import ConfigError, show
 
 MAX_SEGMENT_BLOCKS = 256
 
@@ -58,15 +59,22 @@ class Trajectory:
         return self.signals[name]
 
 
+MAX_STEPS = 2**53  # the step counter k gives the time k dt exactly up to here
+
+
 def step_count(t_final, dt, every):
     """Number of integrator steps, checked to tile ``t_final`` with whole logging blocks."""
-    n_steps = round(t_final / dt)
+    ratio = t_final / dt
+    if not ratio < MAX_STEPS:
+        raise ConfigError("sim.dt", f"t_final / dt = {ratio:.3g} integrator steps; at most "
+                          f"2^53 (about {MAX_STEPS:.2g}) are possible")
+    n_steps = round(ratio)
     if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * max(1.0, t_final):
-        raise ValueError(f"sim.t_final={t_final} must be a whole multiple of sim.dt={dt}")
+        raise ConfigError("sim.t_final", f"must be a whole multiple of sim.dt = {show(dt)}, "
+                          f"got {show(t_final)}")
     if n_steps % every:
-        raise ValueError(
-            f"record.every={every} must divide the number of steps t_final/dt = {n_steps}"
-        )
+        raise ConfigError("record.every", f"must divide the number of integrator steps "
+                          f"t_final / dt = {show(n_steps)}, got {show(every)}")
     return n_steps
 
 

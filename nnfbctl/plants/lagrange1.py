@@ -45,9 +45,11 @@ class Lagrange1:
     """``plant=lagrange1``."""
 
     @staticmethod
-    def create(c1=0.5, c2=0.3, Fc=0.8, k1=2.0, k3=1.0, eps_friction=0.05, y0=0.0, ydot0=0.0,
-               disturbance="none", disturbance_amplitude=0.0, disturbance_frequency=1.0,
-               noise_y=0.0, noise_ydot=0.0, seed=0):
+    def create(c1: float = 0.5, c2: float = 0.3, Fc: float = 0.8, k1: float = 2.0,
+               k3: float = 1.0, eps_friction: float = 0.05, y0: float = 0.0, ydot0: float = 0.0,
+               disturbance: str = "none", disturbance_amplitude: float = 0.0,
+               disturbance_frequency: float = 1.0, noise_y: float = 0.0, noise_ydot: float = 0.0,
+               seed: int = 0):
         require_positive("eps_friction", eps_friction)
         values = (c1, c2, Fc, k1, k3, eps_friction)
         model = Lagrange1Model(*(jnp.asarray(v, float) for v in values))

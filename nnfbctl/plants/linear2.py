@@ -37,8 +37,10 @@ class Linear2:
     """``plant=linear2``."""
 
     @staticmethod
-    def create(a1=3.0, a2=5.0, y0=0.0, ydot0=0.0, disturbance="none", disturbance_amplitude=0.0,
-               disturbance_frequency=1.0, noise_y=0.0, noise_ydot=0.0, seed=0):
+    def create(a1: float = 3.0, a2: float = 5.0, y0: float = 0.0, ydot0: float = 0.0,
+               disturbance: str = "none", disturbance_amplitude: float = 0.0,
+               disturbance_frequency: float = 1.0, noise_y: float = 0.0, noise_ydot: float = 0.0,
+               seed: int = 0):
         model = Linear2Model(jnp.asarray(a1, float), jnp.asarray(a2, float))
         return MechanicalPlant.create(model, y0, ydot0, disturbance, disturbance_amplitude,
                                       disturbance_frequency, noise_q=noise_y,

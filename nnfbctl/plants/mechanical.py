@@ -10,7 +10,14 @@ Controllers build a *nominal* model with their own parameters, never use the pla
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_nonnegative
+from nnfbctl.errors import (
+    ConfigError,
+    numeric_array,
+    require_nonnegative,
+    require_positive,
+    require_seed,
+    show,
+)
 from nnfbctl.linalg import mv
 from nnfbctl.noise import held_normal, held_uniform, key_from_seed
 from nnfbctl.pytree import component, replace, static
@@ -27,8 +34,12 @@ def solve_inertia(M, b):
     return jnp.linalg.solve(M, b)
 
 
-def joint_vector(value, n):
-    return jnp.broadcast_to(jnp.asarray(value, dtype=float), (n,))
+def joint_vector(value, n, key=None):
+    """A per-joint value: a scalar for every joint, or a list of ``n``."""
+    arr = numeric_array(key, value, allowed=f"a number or a list of {n}")
+    if arr.ndim > 1 or arr.size not in (1, n):
+        raise ConfigError(key, f"must be a number or a list of {n}, got {show(value)}")
+    return jnp.broadcast_to(jnp.asarray(arr), (n,))
 
 
 class RigidBodyModel:
@@ -138,17 +149,18 @@ class MechanicalPlant:
             require_nonnegative(key, value)
         for key, value in (("disturbance_period", disturbance_period),
                            ("noise_period", noise_period)):
-            if value <= 0:
-                raise ConfigError(key, f"must be > 0, got {value}")
+            require_positive(key, value)
+        require_seed("seed", seed)
         if disturbance not in DISTURBANCES:
             raise ConfigError("disturbance",
                               f"must be one of {list(DISTURBANCES)}, got {disturbance!r}")
         if payload_mass and not hasattr(model, "payload_parameter"):
             raise ConfigError("payload_mass", "this plant has no payload")
-        dist = Disturbance(joint_vector(disturbance_amplitude, n),
-                           joint_vector(disturbance_frequency, n), key_from_seed(seed + 1),
-                           jnp.asarray(disturbance_period, float), kind=disturbance)
-        return cls(model, joint_vector(q0, n), joint_vector(qdot0, n), dist,
+        dist = Disturbance(joint_vector(disturbance_amplitude, n, "disturbance_amplitude"),
+                           joint_vector(disturbance_frequency, n, "disturbance_frequency"),
+                           key_from_seed(seed + 1), jnp.asarray(disturbance_period, float),
+                           kind=disturbance)
+        return cls(model, joint_vector(q0, n, "q0"), joint_vector(qdot0, n, "qdot0"), dist,
                    jnp.asarray(payload_mass, float), jnp.asarray(payload_time, float),
                    jnp.asarray(noise_q, float), jnp.asarray(noise_qdot, float),
                    key_from_seed(seed), jnp.asarray(noise_period, float),

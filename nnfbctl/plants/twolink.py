@@ -130,19 +130,22 @@ class TwoLinkArm:
     """``plant=twolink``: the two-link arm as a :class:`MechanicalPlant`."""
 
     @staticmethod
-    def create(m1=0.8, m2=2.3, a1=1.0, a2=1.0, g=9.8, q0=(0.0, 0.0), qdot0=(0.0, 0.0),
-               friction_viscous=(0.0, 0.0), friction_coulomb=(0.0, 0.0), disturbance="none",
+    def create(m1: float = 0.8, m2: float = 2.3, a1: float = 1.0, a2: float = 1.0,
+               g: float = 9.8, q0=(0.0, 0.0), qdot0=(0.0, 0.0), friction_viscous=(0.0, 0.0),
+               friction_coulomb=(0.0, 0.0), disturbance: str = "none",
                disturbance_amplitude=(0.0, 0.0), disturbance_frequency=(1.0, 1.0),
-               disturbance_period=0.01, payload_mass=0.0, payload_time=0.0, noise_q=0.0,
-               noise_qdot=0.0, noise_period=1e-3, seed=0):
+               disturbance_period: float = 0.01, payload_mass: float = 0.0,
+               payload_time: float = 0.0, noise_q: float = 0.0, noise_qdot: float = 0.0,
+               noise_period: float = 1e-3, seed: int = 0):
         for key, value in (("m1", m1), ("m2", m2), ("a1", a1), ("a2", a2)):
             require_positive(key, value)
-        for key, value in (("g", g), ("friction_viscous", friction_viscous),
-                           ("friction_coulomb", friction_coulomb)):
+        friction = {"friction_viscous": friction_viscous, "friction_coulomb": friction_coulomb}
+        friction = {key: joint_vector(value, 2, key) for key, value in friction.items()}
+        for key, value in (("g", g), *friction.items()):
             require_nonnegative(key, value)
         if m2 + payload_mass <= 0:
             require_positive("payload_mass", m2 + payload_mass)
-        model = TwoLinkModel.create(m1, m2, a1, a2, g, friction_viscous, friction_coulomb)
+        model = TwoLinkModel.create(m1, m2, a1, a2, g, *friction.values())
         return MechanicalPlant.create(
             model, q0, qdot0, disturbance, disturbance_amplitude, disturbance_frequency,
             disturbance_period, payload_mass, payload_time, noise_q, noise_qdot, noise_period,

@@ -7,6 +7,7 @@ ends, so the profile joins the rests before and after it smoothly.
 
 import jax.numpy as jnp
 
+from nnfbctl.errors import require_positive
 from nnfbctl.pytree import component
 from nnfbctl.references.sinusoid import joint_array
 from nnfbctl.types import ReferenceSample
@@ -20,10 +21,12 @@ class MinimumJerk:
     duration: jnp.ndarray
 
     @classmethod
-    def create(cls, start=0.0, goal=1.0, t_start=0.0, duration=2.0, n_joints=2):
+    def create(cls, start=0.0, goal=1.0, t_start: float = 0.0, duration: float = 2.0,
+               n_joints=2):
+        require_positive("duration", duration)
         return cls(
-            joint_array(start, n_joints),
-            joint_array(goal, n_joints),
+            joint_array("start", start, n_joints),
+            joint_array("goal", goal, n_joints),
             jnp.asarray(t_start, float),
             jnp.asarray(duration, float),
         )

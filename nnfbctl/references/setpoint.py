@@ -13,7 +13,7 @@ class SetPoint:
 
     @classmethod
     def create(cls, value=0.0, n_joints=2):
-        return cls(joint_array(value, n_joints))
+        return cls(joint_array("value", value, n_joints))
 
     @property
     def n_joints(self):

@@ -8,20 +8,22 @@ import math
 
 import jax.numpy as jnp
 
+from nnfbctl.errors import ConfigError, numeric_array, show
 from nnfbctl.pytree import component
 from nnfbctl.types import ReferenceSample
 
 
-def joint_array(value, n):
+def joint_array(key, value, n):
     """A per-joint parameter: a scalar is used for every joint; a list gives one value per joint
     and, for a plant with fewer joints, its first ``n`` entries are used (so the two-joint
     presets drive a one-DOF plant with their first joint's signal)."""
-    arr = jnp.asarray(value, dtype=float)
+    allowed = f"a number or a list of at least {n} numbers"
+    arr = numeric_array(key, value, allowed=allowed)
     if arr.ndim == 1 and arr.shape[0] > n:
         arr = arr[:n]
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] not in (1, n)):
-        raise ValueError(f"a per-joint value must be a scalar or a list of {n}, got {value}")
-    return jnp.broadcast_to(arr, (n,))
+        raise ConfigError(key, f"must be {allowed}, got {show(value)}")
+    return jnp.broadcast_to(jnp.asarray(arr), (n,))
 
 
 @component
@@ -33,7 +35,9 @@ class Sinusoid:
 
     @classmethod
     def create(cls, amplitude=1.0, frequency=1.0, phase=0.0, offset=0.0, n_joints=2):
-        return cls(*(joint_array(v, n_joints) for v in (amplitude, frequency, phase, offset)))
+        values = {"amplitude": amplitude, "frequency": frequency, "phase": phase,
+                  "offset": offset}
+        return cls(*(joint_array(key, v, n_joints) for key, v in values.items()))
 
     @classmethod
     def lewis(cls):
