@@ -19,7 +19,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError
+from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
 
 
 def _fields_named(obj, name, path=()):
@@ -112,8 +112,24 @@ def adam(value_and_grad, x0, steps, lr, report):
     return best
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """Usage errors as one line (``nnfb: error: argument --steps: ...``), exit status 2."""
+
+    def error(self, message):
+        raise ConfigError(None, message)
+
+
+def check_options(args, keys):
+    if args.steps < 1:
+        raise ConfigError("--steps", f"must be an integer >= 1, got {args.steps}")
+    require_positive("--lr", args.lr)
+    require_nonnegative("--effort", args.effort)
+    if not keys:
+        raise ConfigError("--params", "names no key; e.g. --params gains.Kv,gains.Lam")
+
+
 def main(argv):
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="nnfb tune", description="gradient-based tuning through the closed loop",
         epilog="example: nnfb tune controller=pd --params gains.Kv,gains.Lam --effort 1e-5")
     parser.add_argument("overrides", nargs="*", help="config overrides, as for nnfb run")
@@ -124,10 +140,11 @@ def main(argv):
     parser.add_argument("--steps", type=int, default=20, help="Adam steps (default 20)")
     parser.add_argument("--lr", type=float, default=0.1, help="step in log-parameter (0.1)")
     args = parser.parse_args(argv)
+    keys = [k.strip() for k in args.params.split(",") if k.strip()]
+    check_options(args, keys)
     from nnfbctl.config.build import build
     from nnfbctl.config.compose import compose
 
-    keys = [k.strip() for k in args.params.split(",") if k.strip()]
     setup = build(compose(args.overrides))
     if setup.sim["integrator"] not in ("rk4", "euler"):
         raise ConfigError("sim.integrator", "tuning needs a fixed-step integrator (rk4, euler)")

@@ -1,6 +1,7 @@
 """Headline numbers of a run, from its logged signals."""
 
 import json
+import math
 
 import numpy as np
 
@@ -50,6 +51,19 @@ def compute_metrics(traj, final_window):
     return m
 
 
+def strict_json(value):
+    """``value`` with every NaN or infinity replaced by ``None``: JSON has neither, so an
+    undefined figure is written as ``null``."""
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [strict_json(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def write_metrics(path, metrics):
+    text = json.dumps(strict_json(metrics), indent=2, sort_keys=False, allow_nan=False)
     with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(metrics, indent=2, sort_keys=False) + "\n")
+        tmp.write_text(text + "\n")
