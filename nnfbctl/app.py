@@ -7,6 +7,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.core.plugins import Plugins
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
@@ -15,9 +16,11 @@ from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
 from nnfbctl.record.metrics import write_metrics
 from nnfbctl.sweep.batched import validate_representatives
+from nnfbctl.sweep.size import limit_sweep_size
 
 register()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
+Plugins.instantiate_sweeper = limit_sweep_size(Plugins.instantiate_sweeper)
 log = logging.getLogger("nnfb")
 
 

@@ -1,5 +1,6 @@
 """Errors that reach the user as one line naming the key and what is allowed."""
 
+import math
 from numbers import Number
 
 import numpy as np
@@ -38,6 +39,14 @@ def show(value):
 def numeric_array(key, value, allowed="a number or a list of numbers"):
     """``value`` as a float array: a number or a (rectangular, nested) list of finite
     numbers, else a :class:`ConfigError` saying what is ``allowed``."""
+    if isinstance(value, float | int) and not isinstance(value, bool):  # most values: fast
+        try:
+            number = np.float64(value)
+        except OverflowError:  # an integer beyond float64
+            number = np.float64(np.inf)
+        if not math.isfinite(number):
+            raise ConfigError(key, f"must be finite, got {show(value)}")
+        return number
     try:
         if _holds_non_number(value):
             raise TypeError
@@ -56,13 +65,18 @@ def _holds_non_number(value):
 
 
 def require_positive(key, value):
-    if not np.all(numeric_array(key, value) > 0):
+    if not (numeric_array(key, value) > 0).all():
         raise ConfigError(key, f"must be > 0, got {show(value)}")
 
 
 def require_nonnegative(key, value):
-    if not np.all(numeric_array(key, value) >= 0):
+    if not (numeric_array(key, value) >= 0).all():
         raise ConfigError(key, f"must be >= 0, got {show(value)}")
+
+
+def require_integer(key, value, minimum):
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(key, f"must be an integer >= {minimum}, got {show(value)}")
 
 
 def require_seed(key, value):

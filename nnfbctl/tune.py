@@ -19,7 +19,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
+from nnfbctl.errors import ConfigError, require_integer, require_nonnegative, require_positive
 
 
 def _fields_named(obj, name, path=()):
@@ -120,8 +120,7 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def check_options(args, keys):
-    if args.steps < 1:
-        raise ConfigError("--steps", f"must be an integer >= 1, got {args.steps}")
+    require_integer("--steps", args.steps, 1)
     require_positive("--lr", args.lr)
     require_nonnegative("--effort", args.effort)
     if not keys:

@@ -13,6 +13,7 @@ class BatchedLauncherConf:
     chunk_size: int = 64  # members per vmapped call (bounds peak memory)
     large_sweep: int = 50  # above this many members, write only metrics unless record.sinks is set
     workers: int = 0  # processes sharing a sweep of >= 4 chunks each (0: one per CPU core)
+    max_members: int = 10000  # a larger sweep is refused before it is expanded
 
 
 ConfigStore.instance().store(

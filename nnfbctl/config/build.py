@@ -28,6 +28,7 @@ from nnfbctl.errors import (
     ConfigError,
     gain_matrix,
     numeric_array,
+    require_integer,
     require_positive,
     require_seed,
     show,
@@ -216,8 +217,7 @@ def check_sim(sim):
 
 
 def check_record(record, sim):
-    if record["every"] < 1:
-        raise ConfigError("record.every", f"must be an integer >= 1, got {show(record['every'])}")
+    require_integer("record.every", record["every"], 1)
     for key in ("final_window", "pe_window", "max_log_bytes"):
         require_positive(f"record.{key}", record[key])
     unknown = [s for s in record["sinks"] if s not in SINKS]

@@ -19,13 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import tracking_errors
-from nnfbctl.errors import (
-    ConfigError,
-    require_nonnegative,
-    require_positive,
-    require_seed,
-    show,
-)
+from nnfbctl.errors import require_integer, require_nonnegative, require_positive, require_seed
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.pytree import component
@@ -54,8 +48,7 @@ class LewisNN:
             require_positive(key, value)
         for key, value in (("Kz", Kz), ("Zm", Zm), ("V_init_scale", V_init_scale)):
             require_nonnegative(key, value)
-        if int(hidden) != hidden or hidden < 1:
-            raise ConfigError("hidden", f"must be an integer >= 1, got {show(hidden)}")
+        require_integer("hidden", hidden, 1)
         require_seed("seed", seed)
         n = Kv.shape[0]
         n_inputs = 5 * n + 1

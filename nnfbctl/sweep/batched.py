@@ -39,6 +39,7 @@ from hydra.plugins.launcher import Launcher
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 
 from nnfbctl.config.build import build, config_text, job_config
+from nnfbctl.errors import require_integer
 from nnfbctl.errors_cli import one_line
 from nnfbctl.progress import progress_bar
 from nnfbctl.record.metrics import write_metrics
@@ -270,12 +271,13 @@ def finish_member(m):
     return (metrics.get(m.objective) if m.objective else metrics), warning
 
 
-def run_share(members, bases, metrics_only, chunk_size, progress=None):
+def run_share(members, bases, metrics_only, chunk_size, progress=None, building=None):
     """Build, simulate and write a share of a sweep in this process. A member is either built
-    already or names its base config (``m.base``) and values (``m.values``). Returns
+    already or names its base config (``m.base``) and values (``m.values``). ``progress`` and
+    ``building`` are called with the members simulated and built. Returns
     ``(return value, warning)`` per member and the number of structure groups."""
     resolved = {}
-    for m in members:
+    for i, m in enumerate(members):
         if m.setup is None and m.error is None:
             try:
                 if m.base not in resolved:
@@ -283,6 +285,8 @@ def run_share(members, bases, metrics_only, chunk_size, progress=None):
                 build_member(m, resolved[m.base], m.values, metrics_only)
             except Exception as ex:  # noqa: BLE001 - the member is recorded as failed
                 m.error = one_line(ex)
+        if building is not None:
+            building(i + 1, len(members))
     groups = defaultdict(list)
     for m in members:
         if m.error is None:
@@ -374,10 +378,14 @@ def share_bounds(count, workers):
 
 
 class BatchedSweep(Launcher):
-    def __init__(self, chunk_size=64, large_sweep=50, workers=None):
-        self.chunk_size = int(chunk_size)
-        self.large_sweep = int(large_sweep)
-        self.workers = int(workers) if workers else len(os.sched_getaffinity(0))
+    def __init__(self, chunk_size=64, large_sweep=50, workers=None, max_members=10_000):
+        for key, value, minimum in (("chunk_size", chunk_size, 1), ("large_sweep", large_sweep, 0),
+                                    ("workers", workers or 0, 0), ("max_members", max_members, 1)):
+            require_integer(f"hydra.launcher.{key}", value, minimum)
+        self.chunk_size = chunk_size
+        self.large_sweep = large_sweep
+        self.workers = workers or len(os.sched_getaffinity(0))
+        self.max_members = max_members
         self.config = self.hydra_context = self.task_function = None
         self._bases = {}
         self._choices = {}
@@ -407,8 +415,11 @@ class BatchedSweep(Launcher):
         workers = [Worker(core, stop) for core in _other_cores(n_workers)]
         try:
             as_jobs = len(members) <= self.large_sweep
-            for m in members:
+            composing = progress_bar("composing", unit="member")
+            for i, m in enumerate(members):
                 self._prepare(m, metrics_only, as_jobs)
+                if composing is not None:
+                    composing(i + 1, len(members))
             shared = [m for m in members if m.base is not None]
             log.info("Launching %d jobs%s%s", len(members),
                      f" in {len(workers) + 1} processes" if workers else "",
@@ -420,7 +431,8 @@ class BatchedSweep(Launcher):
             bar = progress_bar("sweep", unit="member")
             results, simulations = run_share(
                 own, self._bases, metrics_only, self.chunk_size,
-                None if bar is None else (lambda done: bar(done, len(members))))
+                None if bar is None else (lambda done: bar(done, len(members))),
+                progress_bar("building", unit="member"))
             outcomes = dict(zip((m.index for m in own), results))
             if stop is not None and any(_interrupted(m) for m in own):
                 stop.set()
