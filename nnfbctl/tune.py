@@ -138,7 +138,7 @@ def main(argv):
                         help="weight of mean(tau^2) in the objective (default 0)")
     parser.add_argument("--steps", type=int, default=20, help="Adam steps (default 20)")
     parser.add_argument("--lr", type=float, default=0.1, help="step in log-parameter (0.1)")
-    args = parser.parse_args(argv)
+    args = parser.parse_intermixed_args(argv)
     keys = [k.strip() for k in args.params.split(",") if k.strip()]
     check_options(args, keys)
     from nnfbctl.config.build import build

@@ -12,6 +12,7 @@ import functools
 import importlib
 import inspect
 import math
+import re
 from dataclasses import dataclass
 from numbers import Number
 
@@ -33,10 +34,12 @@ from nnfbctl.errors import (
     require_seed,
     show,
 )
+from nnfbctl.paths import EXPERIMENTS_DIR
 
 ALLOWED_PREFIX = "nnfbctl."
 COMPONENT_GROUPS = ("plant", "controller", "reference")
 TOP_LEVEL_KEYS = (*COMPONENT_GROUPS, "gains", "sim", "record", "objective")
+GLOBAL_PACKAGE = re.compile(r"^#\s*@package\s+_global_\s*$", re.MULTILINE)
 
 
 def check_targets(node, path=""):
@@ -179,13 +182,17 @@ def check_keys(job):
 
 
 def experiment_header_error():
-    name = None
+    """The experiment chosen (or, where Hydra's runtime is not at hand, the experiment files)
+    without the package header."""
     if HydraConfig.initialized():
-        name = HydraConfig.get().runtime.choices.get("experiment")
-    where = f"experiments/{name}.yaml" if name else "the experiment file"
-    return ConfigError(f"experiment={name}" if name else "experiment",
-                       f"{where} does not start with the line '# @package _global_', without "
-                       "which its keys land under 'experiment.' and are ignored; add it")
+        names = [HydraConfig.get().runtime.choices.get("experiment")]
+    else:
+        names = [p.stem for p in sorted(EXPERIMENTS_DIR.glob("*.yaml"))
+                 if not GLOBAL_PACKAGE.search(p.read_text())]
+    files = ", ".join(f"experiments/{name}.yaml" for name in names) or "the experiment file"
+    key = f"experiment={names[0]}" if len(names) == 1 else "experiment"
+    return ConfigError(key, f"{files} does not start with the line '# @package _global_', "
+                       "without which its keys land under 'experiment.' and are ignored; add it")
 
 
 def check_finite(node, key=""):
