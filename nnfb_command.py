@@ -1,18 +1,71 @@
 """The ``nnfb`` command's entry point, outside the ``nnfbctl`` package on purpose: importing
 ``nnfbctl`` starts JAX (over a second), and Ctrl-C at any moment, that import included, must
-end the command with one line and exit status 130, not a traceback."""
+end the command with one line and exit status 130, not a traceback.
 
+While the package and the modules of the command are imported nothing has been written, so
+Ctrl-C then exits at once (raised as ``KeyboardInterrupt``, an extension module being set up
+turns it into an ``ImportError``). Afterwards it is a ``KeyboardInterrupt``, which the commands
+handle (an interrupted run keeps what it computed); one arriving inside a garbage-collector
+callback (JAX registers one), where Python would print and ignore it, is delivered again just
+after.
+"""
+
+import gc
+import importlib
+import os
+import signal
 import sys
+import threading
+
+COMMAND_MODULES = {"run": ("nnfbctl.app",), "tune": ("nnfbctl.tune", "nnfbctl.config.compose")}
+
+
+def interrupted():
+    print("nnfb: interrupted", file=sys.stderr, flush=True)
+    return 130
+
+
+def exit_interrupted(_signum, _frame):
+    os._exit(interrupted())
+
+
+def in_gc_callback(frame):
+    callbacks = {getattr(c, "__code__", None) for c in gc.callbacks}
+    while frame is not None:
+        if frame.f_code in callbacks:
+            return True
+        frame = frame.f_back
+    return False
+
+
+def raise_interrupt(signum, frame):
+    if in_gc_callback(frame):
+        threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
+        return
+    raise KeyboardInterrupt
 
 
 def main():
+    ours = signal.getsignal(signal.SIGINT) is signal.default_int_handler  # else ignored or
+    if ours:                                                              # the caller's
+        signal.signal(signal.SIGINT, exit_interrupted)
+    command = load_command()
+    if ours:
+        signal.signal(signal.SIGINT, raise_interrupt)
     try:
-        from nnfbctl.cli import main as nnfb
-
-        return nnfb()
+        return command()
     except KeyboardInterrupt:
-        print("nnfb: interrupted", file=sys.stderr)
-        return 130
+        return interrupted()
+
+
+def load_command():
+    """Import the package and the modules of the command named in ``sys.argv``; return the
+    command line's ``main``."""
+    from nnfbctl.cli import main as nnfb
+
+    for module in COMMAND_MODULES.get(sys.argv[1] if len(sys.argv) > 1 else "", ()):
+        importlib.import_module(module)
+    return nnfb
 
 
 if __name__ == "__main__":

@@ -116,6 +116,8 @@ def run_and_report(func):
     try:
         return func()
     except Exception as ex:  # noqa: BLE001 - every failure becomes one line
+        if _innermost(ex, KeyboardInterrupt) is not None:  # Ctrl-C broke a library's step
+            raise KeyboardInterrupt from ex
         if full_error_wanted():
             raise
         print(f"nnfb: error: {one_line(ex)}", file=sys.stderr)
