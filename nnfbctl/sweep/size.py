@@ -47,16 +47,22 @@ def values_per_key(overrides):
     return counts
 
 
-def check_sweep_size(overrides, limit):
+def check_sweep_size(overrides, launcher):
+    """The number of members of the sweep of ``overrides``; refused above the ``launcher``'s
+    ``max_members`` (or :data:`DEFAULT_MAX_MEMBERS` for a launcher without that option)."""
     counts = values_per_key(overrides)
     members = math.prod(counts.values())
-    if members <= limit:
+    limit = getattr(launcher, "max_members", None)
+    if members <= (limit or DEFAULT_MAX_MEMBERS):
         return members
     swept = sorted((n, key) for key, n in counts.items() if n > 1)
     product = " x ".join(f"{n} ({key})" for n, key in reversed(swept))
-    raise ConfigError(swept[-1][1], f"the sweep would have {product} = {members} members; the "
-                      f"limit is hydra.launcher.max_members = {limit} (raise it to run this "
-                      "sweep)")
+    product = f"{product} = {members}" if len(swept) > 1 else str(members)
+    allowed = (f"hydra.launcher.max_members = {limit} (raise it to run this sweep)" if limit
+               else f"{DEFAULT_MAX_MEMBERS} with this launcher (hydra/launcher=batched takes "
+               "hydra.launcher.max_members)")
+    raise ConfigError(swept[-1][1], f"the sweep would have {product} members; "
+                      f"the limit is {allowed}")
 
 
 def limit_sweep_size(instantiate_sweeper):
@@ -75,8 +81,7 @@ def limit_sweep_size(instantiate_sweeper):
             def sweep_within_limit(arguments):
                 parser = OverridesParser.create(config_loader=sweeper.hydra_context.config_loader)
                 overrides = parser.parse_overrides([*sweeper._parse_config(), *arguments])
-                limit = getattr(sweeper.launcher, "max_members", DEFAULT_MAX_MEMBERS)
-                check_sweep_size(overrides, limit)
+                check_sweep_size(overrides, sweeper.launcher)
                 return sweep(arguments)
 
             sweeper.sweep = sweep_within_limit

@@ -1,0 +1,370 @@
+"""Bad input is refused with one line naming the key, exit status 2 and no folder left behind;
+non-finite numbers, oversize runs and sweeps are refused before anything starts."""
+
+import inspect
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import nnfb
+from hydra.core.override_parser.overrides_parser import OverridesParser
+
+from nnfbctl.config.build import build, job_config, resolve_target, signals_per_sample
+from nnfbctl.config.compose import compose
+from nnfbctl.config.schema import SCHEMAS
+from nnfbctl.engine.simulate import simulate
+from nnfbctl.errors import ConfigError
+from nnfbctl.errors_cli import one_line
+from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
+from nnfbctl.record.metrics import write_metrics
+from nnfbctl.runs import read_metrics
+from nnfbctl.sweep.size import values_per_key
+
+SHORT = ("sim.t_final=0.2", "record.sinks=[metrics]")
+
+
+def run_folders(cwd):
+    return [p for root in ("outputs", "multirun") for p in (cwd / root).glob("*/*")]
+
+
+def assert_refused(result, cwd, *fragments):
+    """Exit status 2, one line ``nnfb: error: ...`` holding every fragment, no traceback, no run
+    folder left."""
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.returncode == 2, result.stderr + result.stdout
+    assert len(lines) == 1 and lines[0].startswith("nnfb: error: "), result.stderr
+    for fragment in fragments:
+        assert fragment in lines[0], lines[0]
+    assert "Traceback" not in result.stderr + result.stdout
+    assert not run_folders(cwd), run_folders(cwd)
+    return lines[0]
+
+
+@pytest.mark.parametrize("overrides,fragments", [
+    # non-finite values, every kind of key
+    (["plant.m1=inf"], ["plant.m1: must be finite, got inf"]),
+    (["plant.q0=[nan,0]"], ["plant.q0: must be finite, got [nan, 0]"]),
+    (["reference.frequency=[nan,1]"], ["reference.frequency: must be finite"]),
+    (["plant.noise_period=nan"], ["plant.noise_period: must be finite"]),
+    (["controller.F=-inf"], ["controller.F: must be finite"]),
+    (["gains.Kv=[20,inf]"], ["gains.Kv: must be finite"]),
+    (["sim.t_final=inf"], ["sim.t_final: must be finite"]),
+    (["sim.bound=nan"], ["sim.bound: must be finite"]),
+    (["record.final_window=inf"], ["record.final_window: must be finite"]),
+    # wrong type or shape
+    (["plant.m1=[1,2]"], ["plant.m1: must be a number, got [1, 2]"]),
+    (["plant.q0=[1,2,3]"], ["plant.q0: must be a number or a list of 2, got [1, 2, 3]"]),
+    (["gains.Kv=abc"], ["gains.Kv: must be a scalar, a list of 2 or a 2x2 matrix, got 'abc'"]),
+    (["gains.Kv=[[1,2],[3]]"], ["gains.Kv: must be a scalar, a list of 2 or a 2x2 matrix"]),
+    (["controller.hidden=2.5"], ["controller.hidden: must be an integer, got 2.5"]),
+    (["reference.phase=[[0],[1]]"], ["reference.phase: must be a number or a list of at least 2"]),
+    # interpolations that cannot be resolved
+    (["plant.m1=${nope}"], ["plant.m1: cannot resolve ${nope}: key 'nope' not found"]),
+    (["plant.m1=${oc.env:NNFB_NOPE}"], ["plant.m1: cannot resolve ${oc.env:NNFB_NOPE}: ",
+                                        "'NNFB_NOPE' not found"]),
+    (["plant.m1=${plant.m1}"], ["plant.m1: cannot resolve ${plant.m1}: it refers back"]),
+    (["plant.m1=${nope:x}"], ["plant.m1: cannot resolve ${nope:x}: "]),
+    (["sim.dt=${plant.disturbance}"], ["sim.dt: cannot resolve ${plant.disturbance}"]),
+    # numbers in messages
+    (["sim.dt=1e-300"], ["sim.dt: t_final / dt = 2e+299 integrator steps; at most 2^53"]),
+    (["sim.dt=0.003"], ["sim.t_final: must be a whole multiple of sim.dt = 0.003, got 0.2"]),
+    (["sim.seed=-1"], ["sim.seed: must be an integer from 0 to 2^32 - 1, got -1"]),
+    (["plant.seed=-1"], ["plant.seed: must be an integer from 0 to 2^32 - 1"]),
+    # keys that do not exist, with or without +
+    (["+gains.Kvv=3"], ["gains.Kvv: no such key; allowed: Kv, Lam, Kp"]),
+    (["+sim.foo=1"], ["sim.foo: no such key; allowed: integrator, dt, t_final"]),
+    (["+record.foo=1"], ["record.foo: no such key; allowed: every"]),
+    (["+foo=1"], ["foo: no such key; allowed: plant, controller, reference"]),
+    (["gains.Kvv=3"], ["gains.Kvv: no such key; allowed: Kv, Lam, Kp"]),
+    (["plant.m3=1"], ["plant.m3: no such key; allowed: m1, m2"]),
+    # a log larger than record.max_log_bytes
+    (["sim.t_final=1e7"], ["sim.t_final: the log would hold 1e+09 samples", "x 17 signals (136 GB)",
+                           "record.max_log_bytes = 2 GB"]),
+    (["sim.t_final=10", "record.max_log_bytes=1e5"], ["sim.t_final: the log would hold 1e+03",
+                                                      "(136 kB)", "max_log_bytes = 100 kB"]),
+])
+def test_refused_run_names_the_key_and_leaves_no_folder(tmp_path, overrides, fragments):
+    result = nnfb("run", *SHORT, *overrides, cwd=tmp_path)
+    line = assert_refused(result, tmp_path, *fragments)
+    assert "+gains" not in line and "adds one" not in line
+    assert len(line) < 300
+
+
+@pytest.fixture
+def experiment_file():
+    made = []
+
+    def write(name, text):
+        path = EXPERIMENTS_DIR / f"{name}.yaml"
+        path.write_text(text)
+        made.append(path)
+        return name
+
+    yield write
+    for path in made:
+        path.unlink()
+
+
+@pytest.mark.parametrize("text,fragments", [
+    ("# @package _global_\nplant:\n  m1: [1\n",
+     ["malformed YAML at line 4: expected ',' or ']'"]),
+    ("# @package _global_\nplant:\n\tm1: 5\n", ["malformed YAML at line 3: found character"]),
+    ("plant:\n  m1: 5\n", ["does not start with the line '# @package _global_'"]),
+])
+def test_broken_experiment_file_is_named(tmp_path, experiment_file, text, fragments):
+    name = experiment_file("_test_broken", text)
+    result = nnfb("run", *SHORT, f"experiment={name}", cwd=tmp_path)
+    assert_refused(result, tmp_path, f"experiment={name}: ", *fragments)
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--steps", "0"], "--steps: must be an integer >= 1, got 0"),
+    (["--lr", "-1"], "--lr: must be > 0, got -1"),
+    (["--lr", "nan"], "--lr: must be finite"),
+    (["--effort", "-1"], "--effort: must be >= 0, got -1"),
+    (["--steps", "x"], "argument --steps: invalid int value"),
+    (["--params", ","], "--params: names no key"),
+])
+def test_tune_refuses_bad_options(tmp_path, args, fragment):
+    result = nnfb("tune", *args, "sim.t_final=0.2", cwd=tmp_path)
+    assert_refused(result, tmp_path, fragment)
+
+
+@pytest.mark.parametrize("overrides,fragments", [
+    (["gains.Kv=range(1,10000001)"], ["gains.Kv: the sweep would have 10000000 members",
+                                      "hydra.launcher.max_members = 10000"]),
+    (["gains.Kv=range(0,100)", "gains.Lam=range(0,200)", "controller=pd,nn"],
+     ["gains.Lam: the sweep would have 200 (gains.Lam) x 100 (gains.Kv) x 2 (controller) = "
+      "40000 members"]),
+    (["gains.Kv=1,2,3", "hydra.launcher.max_members=2"], ["max_members = 2"]),
+    (["hydra/launcher=basic", "gains.Kv=range(0,20000)"], ["limit is 10000 with this launcher"]),
+    (["gains.Kv=range(1,5,0)"], ["gains.Kv: range(1, 5, 0): the step must not be 0"]),
+    (["gains.Kv=1,2", "hydra.launcher.chunk_size=0"],
+     ["hydra.launcher.chunk_size: must be an integer >= 1, got 0"]),
+    (["gains.Kv=1,2", "hydra.launcher.large_sweep=-1"], ["hydra.launcher.large_sweep: must be"]),
+    (["gains.Kv=1,2", "hydra.launcher.workers=-1"], ["hydra.launcher.workers: must be"]),
+])
+def test_sweep_refused_before_it_is_expanded(tmp_path, overrides, fragments):
+    start = time.perf_counter()
+    result = nnfb("run", "-m", *SHORT, *overrides, cwd=tmp_path, timeout=60)
+    assert_refused(result, tmp_path, *fragments)
+    assert not (tmp_path / "multirun").exists()
+    assert time.perf_counter() - start < 30
+
+
+@pytest.mark.parametrize("text", ["1,2,3", "range(0,10)", "range(1,2,0.3)", "range(5,50,0.045)",
+                                  "range(3,0,-1)", "range(0,1,-0.1)", "choice(a,b)"])
+def test_member_count_matches_hydra_expansion(text):
+    override = OverridesParser.create().parse_overrides([f"gains.Kv={text}"])[0]
+    assert values_per_key([override]) == {"gains.Kv": len(list(override.sweep_iterator()))}
+
+
+def test_ctrl_c_at_any_moment_is_one_line_and_130(tmp_path):
+    exe = Path(sys.executable).with_name("nnfb")
+    for delay in (0.2, 0.5, 0.9, 1.4):
+        proc = subprocess.Popen([str(exe), "run", "sim.t_final=2000", "record.sinks=[metrics]"],
+                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert proc.returncode == 130, (delay, err)
+        assert len(lines) <= 1 and "Traceback" not in err + out, (delay, err)
+        assert not lines or lines[0].startswith("nnfb: interrupted"), (delay, err)
+
+
+def cache_warnings(result):
+    return [line for line in result.stderr.splitlines() if "compilation cache" in line]
+
+
+@pytest.mark.slow
+def test_corrupt_cache_warns_once_and_is_repaired(tmp_path):
+    env = {"NNFB_CACHE_DIR": str(tmp_path / "cache")}
+    assert nnfb("run", *SHORT, cwd=tmp_path, env=env).returncode == 0
+    entries = list((tmp_path / "cache").glob("*-cache"))
+    assert entries
+    for entry in entries:
+        entry.write_bytes(b"not an executable")
+    damaged = nnfb("run", *SHORT, cwd=tmp_path, env=env)
+    assert damaged.returncode == 0 and "Warning" not in damaged.stderr, damaged.stderr
+    warning, = cache_warnings(damaged)
+    assert warning.startswith("nnfb: warning: ") and f"removed {len(entries)} of them" in warning
+    repaired = nnfb("run", *SHORT, cwd=tmp_path, env=env)
+    assert repaired.returncode == 0 and not cache_warnings(repaired), repaired.stderr
+
+
+def test_unwritable_cache_warns_once_and_runs_without_it(tmp_path):
+    (tmp_path / "a_file").write_text("")
+    result = nnfb("run", *SHORT, cwd=tmp_path, env={"NNFB_CACHE_DIR": str(tmp_path / "a_file/x")})
+    assert result.returncode == 0, result.stderr
+    warning, = cache_warnings(result)
+    assert "cannot be written" in warning and "compiling without it" in warning
+
+
+def test_cache_write_errors_are_one_line(tmp_path, capsys):
+    import warnings
+
+    from nnfbctl.engine.cache import report_cache_errors_once
+
+    saved = warnings.showwarning
+    try:
+        report_cache_errors_once(tmp_path)
+        for module in ("jit_a", "jit_b", "jit_c"):
+            warnings.showwarning(UserWarning(f"Error writing persistent compilation cache entry "
+                                             f"for '{module}': OSError: disk full"),
+                                 UserWarning, "compiler.py", 1)
+    finally:
+        warnings.showwarning = saved
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == [f"nnfb: warning: cannot write to the compilation cache {tmp_path} "
+                     "(OSError: disk full); executables compiled now are not kept"]
+
+
+def test_metrics_json_is_strict_and_reads_back(tmp_path):
+    path = tmp_path / "metrics.json"
+    write_metrics(path, {"status": "ok", "rms_e": float("nan"), "max": [1.0, float("inf")],
+                         "nested": {"x": -np.inf}, "t_end": 2.0})
+
+    def refuse(constant):
+        raise ValueError(f"not JSON: {constant}")
+
+    strict = json.loads(path.read_text(), parse_constant=refuse)
+    assert strict == {"status": "ok", "rms_e": None, "max": [1.0, None], "nested": {"x": None},
+                      "t_end": 2.0}
+    assert read_metrics(tmp_path) == strict
+
+
+# In-process checks of the classes: every key of every component option.
+
+def component_options(group):
+    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+
+
+def composed_jobs():
+    for group in ("plant", "controller", "reference"):
+        for option in component_options(group):
+            yield f"{group}={option}", job_config(compose([f"{group}={option}"]))
+
+
+JOBS = dict(composed_jobs())
+
+
+def numeric_keys(job):
+    for group in ("plant", "controller", "reference", *SCHEMAS):
+        for key, value in job[group].items():
+            if is_numeric(value):
+                yield group, key
+
+
+def is_numeric(value):
+    if isinstance(value, list):
+        return bool(value) and all(is_numeric(v) for v in value)
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+@pytest.mark.parametrize("choice", sorted(JOBS))
+def test_every_numeric_value_must_be_finite(choice):
+    job = JOBS[choice]
+    build(job)
+    keys = list(numeric_keys(job))
+    assert len(keys) > 8
+    for group, key in keys:
+        for bad in (float("nan"), float("inf")):
+            value = job[group][key]
+            broken = {**job, group: {**job[group], key: [bad] * len(value)
+                                     if isinstance(value, list) else bad}}
+            with pytest.raises(ConfigError) as refused:
+                build(broken)
+            assert str(refused.value).startswith(f"{group}.{key}: must be finite"), choice
+
+
+@pytest.mark.parametrize("choice", sorted(JOBS))
+def test_scalar_parameters_refuse_lists_and_unknown_keys_are_named(choice):
+    job = JOBS[choice]
+    group = choice.split("=")[0]
+    target = resolve_target(job[group]["_target_"], group)
+    scalars = [name for name, p in inspect.signature(target).parameters.items()
+               if p.annotation in (int, float) and name in job[group]]
+    for key in scalars:
+        with pytest.raises(ConfigError, match=rf"^{group}\.{key}: must be (a number|an integer)"):
+            build({**job, group: {**job[group], key: [1, 2]}})
+    with pytest.raises(ConfigError, match=rf"^{group}\.zzz: no such key; allowed: "):
+        build({**job, group: {**job[group], "zzz": 1}})
+
+
+@pytest.mark.parametrize("value,reason", [
+    ("${nope}", "key 'nope' not found"),
+    ("${oc.env:NNFB_NOPE_FOR_TESTS}", "Environment variable 'NNFB_NOPE_FOR_TESTS' not found"),
+    ("${plant.m2}", "it refers back to itself"),
+    ("${unknown_resolver:1}", "Unsupported interpolation type unknown_resolver"),
+    ("${plant.payload_mass_x}", "key 'plant.payload_mass_x' not found"),
+    ("[1, ${nope}]", "key 'nope' not found"),
+])
+def test_unresolvable_interpolations_name_their_key(value, reason):
+    cfg = compose([f"plant.m2={value}"])
+    with pytest.raises(Exception) as failed:
+        job_config(cfg)
+    message = one_line(failed.value)
+    assert message.startswith("plant.m2") and reason in message, message
+
+
+@pytest.mark.parametrize("overrides", [[], ["controller=pd"], ["controller=adaptive_ct"],
+                                       ["plant=linear2", "controller=adaptive_lip"]])
+def test_log_size_estimate_counts_the_logged_columns(overrides):
+    setup = build(job_config(compose([*overrides, "sim.t_final=0.1"])))
+    traj = simulate(setup.plant, setup.controller, setup.reference, t_final=0.1, dt=1e-3,
+                    every=10)
+    logged = 1 + sum(math.prod(v.shape[1:]) for v in traj.signals.values())  # t and signals
+    assert signals_per_sample(setup) == logged
+
+
+def test_log_limit_is_the_exact_size():
+    job = job_config(compose(["sim.t_final=1"]))
+    size = (1000 // 10 + 1) * 17 * 8
+    build({**job, "record": {**job["record"], "max_log_bytes": size}})
+    with pytest.raises(ConfigError, match="^sim.t_final: the log would hold 101 samples"):
+        build({**job, "record": {**job["record"], "max_log_bytes": size - 1}})
+
+
+def test_progress_while_composing_a_sweep_on_a_terminal(tmp_path):
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    exe = Path(sys.executable).with_name("nnfb")
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))  # tqdm's width
+    proc = subprocess.Popen([str(exe), "run", "-m", "gains.Kv=range(1,61)", *SHORT,
+                             "hydra.launcher.large_sweep=10"], cwd=tmp_path, env=env,
+                            stdout=follower, stderr=follower)
+    os.close(follower)
+    output = b""
+    while True:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        output += chunk
+    assert proc.wait(timeout=120) == 0, output.decode(errors="replace")
+    text = output.decode(errors="replace")
+    assert "composing" in text and "building" in text and "60/60" in text, text[-2000:]
+
+
+def test_message_numbers_are_short():
+    from nnfbctl.errors import show
+
+    assert show(1e-300) == "1e-300" and show(0.1 + 0.2) == "0.30000000000000004"
+    assert show([1.5, 2, "a"]) == "[1.5, 2, 'a']" and show(10**20) == "1e+20"
+    assert math.isclose(float(show(1 / 3)), 1 / 3)
