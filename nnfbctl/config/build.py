@@ -94,28 +94,25 @@ def _type_error(parameter, value):
         kind = next((k for k in (bool, str) if isinstance(default, k)), None)
         if kind is None and isinstance(default, Number | tuple | list):
             kind = list
-    is_number = isinstance(value, Number) and not isinstance(value, bool)
-    fits = {
-        bool: lambda: isinstance(value, bool),
-        int: lambda: isinstance(value, int) and is_number,
-        float: lambda: is_number,
-        str: lambda: isinstance(value, str),
-        list: lambda: is_number or _is_numeric_list(value),
-    }
-    if kind is None or fits[kind]():
+    if kind is None or _fits(kind, value):
         return None
     allowed = SCALAR_KINDS.get(kind, "a number or a list of numbers")
     return f"must be {allowed}, got {show(value)}"
 
 
-def _is_numeric_list(value):
-    if not isinstance(value, list):
-        return False
-    try:
+def _fits(kind, value):
+    is_number = isinstance(value, Number) and not isinstance(value, bool)
+    if kind in (bool, str):
+        return isinstance(value, kind)
+    if kind is int:
+        return is_number and isinstance(value, int)
+    if kind is float or is_number:
+        return is_number
+    try:  # a number or a rectangular list of numbers
         numeric_array(None, value)
     except ConfigError:
         return False
-    return True
+    return isinstance(value, list)
 
 
 @functools.lru_cache(maxsize=256)
@@ -201,9 +198,6 @@ def check_finite(node, key=""):
     if isinstance(node, dict):
         for name, value in node.items():
             check_finite(value, f"{key}.{name}" if key else str(name))
-    elif isinstance(node, list):
-        if any(_non_finite(v) for v in node):
-            raise ConfigError(key, f"must be finite, got {show(node)}")
     elif _non_finite(node):
         raise ConfigError(key, f"must be finite, got {show(node)}")
 
