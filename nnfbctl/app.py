@@ -17,12 +17,14 @@ from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
 from nnfbctl.run_folder import undo_run
 from nnfbctl.sweep.batched import validate_representatives
+from nnfbctl.sweep.size import limit_sweep_size
 from nnfbctl.sweep.summary import listing_members
 
 register()
 guard.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 Plugins.instantiate_launcher = listing_members(Plugins.instantiate_launcher)
+Plugins.instantiate_sweeper = limit_sweep_size(Plugins.instantiate_sweeper)
 log = logging.getLogger("nnfb")
 # exit status of a single run that stopped early (130/143 after Ctrl-C/SIGTERM, 3 diverged)
 SINGLE_RUN_EXIT = {"interrupted": interrupts.exit_status, "diverged": lambda: 3}

@@ -33,7 +33,7 @@ class ComputedTorque(FilteredErrorController):
 
     @factory("controller")
     @classmethod
-    def approximate(cls, plant, Kp, Kv, Lam, m1_hat=0.85, m2_hat=2.2):
+    def approximate(cls, plant, Kp, Kv, Lam, m1_hat: float = 0.85, m2_hat: float = 2.2):
         """``ct_approx``: the plant's structure with estimated masses."""
         masses = plant.model.mass_parameters
         if masses != ("m1", "m2"):

@@ -39,6 +39,6 @@ class Linear2:
 
     @factory("plant")
     @staticmethod
-    def create(a1=3.0, a2=5.0, y0=0.0, ydot0=0.0):
+    def create(a1: float = 3.0, a2: float = 5.0, y0: float = 0.0, ydot0: float = 0.0):
         model = Linear2Model(jnp.asarray(a1, float), jnp.asarray(a2, float))
         return MechanicalPlant.create(model, y0, ydot0)

@@ -10,7 +10,7 @@ Controllers build a *nominal* model with their own parameters, never use the pla
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError
+from nnfbctl.errors import ConfigError, numeric_array, show
 from nnfbctl.linalg import mv
 from nnfbctl.plants.world import World
 from nnfbctl.protocols import Plant
@@ -28,8 +28,12 @@ def solve_inertia(M, b):
     return jnp.linalg.solve(M, b)
 
 
-def joint_vector(value, n):
-    return jnp.broadcast_to(jnp.asarray(value, dtype=float), (n,))
+def joint_vector(value, n, key=None):
+    """A per-joint value: a scalar for every joint, or a list of ``n``."""
+    arr = numeric_array(key, value, allowed=f"a number or a list of {n}")
+    if arr.ndim > 1 or arr.size not in (1, n):
+        raise ConfigError(key, f"must be a number or a list of {n}, got {show(value)}")
+    return jnp.broadcast_to(jnp.asarray(arr), (n,))
 
 
 class RigidBodyModel:
@@ -115,7 +119,8 @@ class MechanicalPlant(Plant):
     @classmethod
     def create(cls, model, q0=0.0, qdot0=0.0):
         n = model.n_joints
-        return cls(model, joint_vector(q0, n), joint_vector(qdot0, n), World.ideal(n))
+        return cls(model, joint_vector(q0, n, "q0"), joint_vector(qdot0, n, "qdot0"),
+                   World.ideal(n))
 
     def with_world(self, world):
         name = self.model.payload_parameter

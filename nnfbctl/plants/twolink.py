@@ -130,12 +130,14 @@ class TwoLinkArm:
 
     @factory("plant")
     @staticmethod
-    def create(m1=0.8, m2=2.3, a1=1.0, a2=1.0, g=9.8, q0=(0.0, 0.0), qdot0=(0.0, 0.0),
-               friction_viscous=(0.0, 0.0), friction_coulomb=(0.0, 0.0)):
+    def create(m1: float = 0.8, m2: float = 2.3, a1: float = 1.0, a2: float = 1.0,
+               g: float = 9.8, q0=(0.0, 0.0), qdot0=(0.0, 0.0), friction_viscous=(0.0, 0.0),
+               friction_coulomb=(0.0, 0.0)):
         for key, value in (("m1", m1), ("m2", m2), ("a1", a1), ("a2", a2)):
             require_positive(key, value)
-        for key, value in (("g", g), ("friction_viscous", friction_viscous),
-                           ("friction_coulomb", friction_coulomb)):
+        friction = {"friction_viscous": friction_viscous, "friction_coulomb": friction_coulomb}
+        friction = {key: joint_vector(value, 2, key) for key, value in friction.items()}
+        for key, value in (("g", g), *friction.items()):
             require_nonnegative(key, value)
-        model = TwoLinkModel.create(m1, m2, a1, a2, g, friction_viscous, friction_coulomb)
+        model = TwoLinkModel.create(m1, m2, a1, a2, g, *friction.values())
         return MechanicalPlant.create(model, q0, qdot0)

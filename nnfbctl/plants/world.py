@@ -16,7 +16,7 @@ number of inputs, its outputs, whether it has a payload) and raises errors under
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
+from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, require_seed
 from nnfbctl.noise import held_normal, held_uniform, key_from_seed
 from nnfbctl.pytree import component, replace, static
 from nnfbctl.registry import factory
@@ -55,9 +55,10 @@ class World:
 
     @factory("world")
     @classmethod
-    def create(cls, disturbance="none", disturbance_amplitude=0.0, disturbance_frequency=1.0,
-               disturbance_period=0.01, payload_mass=0.0, payload_time=0.0, noise=None,
-               noise_period=1e-3, measured=None, seed=0):
+    def create(cls, disturbance: str = "none", disturbance_amplitude=0.0,
+               disturbance_frequency=1.0, disturbance_period: float = 0.01,
+               payload_mass: float = 0.0, payload_time: float = 0.0, noise=None,
+               noise_period: float = 1e-3, measured=None, seed: int = 0):
         if disturbance not in DISTURBANCES:
             raise ConfigError("disturbance",
                               f"must be one of {list(DISTURBANCES)}, got {disturbance!r}")
@@ -65,6 +66,7 @@ class World:
         require_positive("disturbance_period", disturbance_period)
         require_nonnegative("payload_time", payload_time)
         require_positive("noise_period", noise_period)
+        require_seed("seed", seed)
         noise = dict(noise or {})
         for name, std in noise.items():
             require_nonnegative(f"noise.{name}", std)
