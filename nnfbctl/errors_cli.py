@@ -144,6 +144,9 @@ def run_and_report(func):
     except Exception as ex:  # noqa: BLE001 - every failure becomes one line
         if _in_chain(ex, KeyboardInterrupt) is not None:  # Ctrl-C broke a library's step
             raise KeyboardInterrupt from ex
+        from nnfbctl.run_folder import undo_run
+
+        undo_run()  # a run or sweep refused as a whole leaves its folder as it found it
         if full_error_wanted():
             raise
         print(f"nnfb: error: {one_line(ex)}", file=sys.stderr)

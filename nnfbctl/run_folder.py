@@ -102,7 +102,35 @@ class ClaimedFolder:
                 break
 
 
-_claimed = None  # the folder of the single run of this process, once Hydra starts it
+class ClaimedSweepFolder:
+    """A sweep's folder, locked; :meth:`undo` removes what the sweep put there before any member
+    ran (its member list, the folders it created), for a sweep refused as a whole."""
+
+    def __init__(self, folder, files):
+        self.folder = Path(str(folder))
+        self.new_dirs = _missing_dirs(self.folder)
+        self.files = [self.folder / name for name in files]
+        self.lock = FolderLock(self.folder, "hydra.sweep.dir").acquire()
+
+    def undo(self):
+        self.lock.release()
+        for path in self.files:
+            path.unlink(missing_ok=True)
+        for folder in self.new_dirs:
+            try:
+                folder.rmdir()
+            except OSError:  # not empty: the rest is not only this sweep's
+                break
+
+
+_claimed = None  # the folder of this process's single run or sweep, once Hydra starts it
+
+
+def claim_sweep(folder, files):
+    """Lock a sweep's folder, remembering what to undo if the sweep is refused as a whole."""
+    global _claimed
+    _claimed = ClaimedSweepFolder(folder, files)
+    return _claimed.lock
 
 
 class RunFolder(Callback):
@@ -120,6 +148,9 @@ class RunFolder(Callback):
 
 
 def undo_run():
-    """Put the folder of this process's single run back as it was found (a refused run)."""
+    """Put the folder of this process's single run or sweep back as it was found (a refused
+    run); once."""
+    global _claimed
     if _claimed is not None:
         _claimed.undo()
+        _claimed = None

@@ -52,7 +52,7 @@ def assert_refused(result, cwd, *fragments):
     (["plant.m1=inf"], ["plant.m1: must be finite, got inf"]),
     (["plant.q0=[nan,0]"], ["plant.q0: must be finite, got [nan, 0]"]),
     (["reference.frequency=[nan,1]"], ["reference.frequency: must be finite"]),
-    (["plant.noise_period=nan"], ["plant.noise_period: must be finite"]),
+    (["world.noise_period=nan"], ["world.noise_period: must be finite"]),
     (["controller.F=-inf"], ["controller.F: must be finite"]),
     (["gains.Kv=[20,inf]"], ["gains.Kv: must be finite"]),
     (["sim.t_final=inf"], ["sim.t_final: must be finite"]),
@@ -71,12 +71,12 @@ def assert_refused(result, cwd, *fragments):
                                         "'NNFB_NOPE' not found"]),
     (["plant.m1=${plant.m1}"], ["plant.m1: cannot resolve ${plant.m1}: it refers back"]),
     (["plant.m1=${nope:x}"], ["plant.m1: cannot resolve ${nope:x}: "]),
-    (["sim.dt=${plant.disturbance}"], ["sim.dt: cannot resolve ${plant.disturbance}"]),
+    (["sim.dt=${world.disturbance}"], ["sim.dt: cannot resolve ${world.disturbance}"]),
     # numbers in messages
     (["sim.dt=1e-300"], ["sim.dt: t_final / dt = 2e+299 integrator steps; at most 2^53"]),
     (["sim.dt=0.003"], ["sim.t_final: must be a whole multiple of sim.dt = 0.003, got 0.2"]),
     (["sim.seed=-1"], ["sim.seed: must be an integer from 0 to 2^32 - 1, got -1"]),
-    (["plant.seed=-1"], ["plant.seed: must be an integer from 0 to 2^32 - 1"]),
+    (["world.seed=-1"], ["world.seed: must be an integer from 0 to 2^32 - 1"]),
     # keys that do not exist, with or without +
     (["+gains.Kvv=3"], ["gains.Kvv: no such key; allowed: Kv, Lam, Kp"]),
     (["+sim.foo=1"], ["sim.foo: no such key; allowed: integrator, dt, t_final"]),
@@ -291,7 +291,7 @@ def test_scalar_parameters_refuse_lists_and_unknown_keys_are_named(choice):
     job = JOBS[choice]
     group = choice.split("=")[0]
     target = resolve_target(job[group]["_target_"], group)
-    scalars = [name for name, p in inspect.signature(target).parameters.items()
+    scalars = [name for name, p in inspect.signature(target.function).parameters.items()
                if p.annotation in (int, float) and name in job[group]]
     for key in scalars:
         with pytest.raises(ConfigError, match=rf"^{group}\.{key}: must be (a number|an integer)"):

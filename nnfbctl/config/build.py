@@ -24,8 +24,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from nnfbctl import registry
 from nnfbctl.config.schema import INTEGRATORS, SCHEMAS, SINKS
-from nnfbctl.engine import closed_loop
-from nnfbctl.engine.simulate import step_count
+from nnfbctl.engine.simulate import sample_shapes, step_count
 from nnfbctl.errors import (
     ConfigError,
     gain_matrix,
@@ -236,11 +235,7 @@ def signals_per_sample(setup):
     leaves, treedef = jax.tree_util.tree_flatten(components)
     key = (treedef, tuple(np.shape(x) for x in leaves))
     if key not in _signals_per_sample:
-        def signals(components):
-            y = closed_loop.initial_state(*components[:2])
-            return closed_loop.sample_signals(*components, 0.0, y)
-
-        shapes = jax.tree_util.tree_leaves(jax.eval_shape(signals, components))
+        shapes = jax.tree_util.tree_leaves(sample_shapes(components, sampling=setup.sampling))
         _signals_per_sample[key] = 1 + sum(math.prod(s.shape) for s in shapes)
     return _signals_per_sample[key]
 

@@ -172,6 +172,15 @@ def _initial_carry(components, method="rk4", sampling=None, batch=None):
             jnp.full(flags, -1, jnp.int64))
 
 
+def sample_shapes(components, method="rk4", sampling=None):
+    """The shapes of one logged sample of a run (by role), without running it."""
+    k0, y0, acc, _, _ = _initial_carry(components, method, sampling)
+    _, shapes = jax.eval_shape(_advance(method, sampling, None), components, k0, y0,
+                               jnp.asarray(1.0))
+    shapes["diagnostic"] = {**shapes["diagnostic"], **statistics.logged(acc)}
+    return shapes
+
+
 _compiled = {}
 
 

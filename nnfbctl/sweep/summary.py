@@ -19,7 +19,7 @@ from hydra.experimental.callback import Callback
 
 from nnfbctl import interrupts
 from nnfbctl.errors_cli import exits_on_error, full_error_wanted, one_line
-from nnfbctl.run_folder import FolderLock
+from nnfbctl.run_folder import claim_sweep
 
 log = logging.getLogger("nnfb")
 SUMMARY = "summary.parquet"
@@ -176,7 +176,7 @@ class SweepSummary(Callback):
 
     @exits_on_error
     def on_multirun_start(self, config, **kwargs):
-        self.lock = FolderLock(config.hydra.sweep.dir, "hydra.sweep.dir").acquire()
+        self.lock = claim_sweep(config.hydra.sweep.dir, [MEMBER_LIST])
         start_sweep(config.hydra.sweep.dir)
 
     @exits_on_error
