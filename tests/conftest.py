@@ -35,3 +35,22 @@ def viewer_env(tmp_path):
     subprocess.run([rerun_executable(), "analytics", "disable"], env=env, check=True,
                    capture_output=True, timeout=60)
     return env
+
+
+@pytest.fixture
+def experiment_file():
+    """``write(name, text)`` puts a temporary experiment file into ``experiments/`` (removed
+    after the test) and returns the name to pass as ``experiment=NAME``."""
+    from nnfbctl.paths import EXPERIMENTS_DIR
+
+    written = []
+
+    def write(name, text):
+        path = EXPERIMENTS_DIR / f"_test_{name}_{os.getpid()}.yaml"
+        path.write_text(text)
+        written.append(path)
+        return path.stem
+
+    yield write
+    for path in written:
+        path.unlink()

@@ -22,7 +22,7 @@ from nnfbctl.config.schema import SCHEMAS
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line
-from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
+from nnfbctl.paths import CONF_DIR
 from nnfbctl.record.metrics import write_metrics
 from nnfbctl.runs import read_metrics
 from nnfbctl.sweep.size import values_per_key
@@ -95,21 +95,6 @@ def test_refused_run_names_the_key_and_leaves_no_folder(tmp_path, overrides, fra
     line = assert_refused(result, tmp_path, *fragments)
     assert "+gains" not in line and "adds one" not in line
     assert len(line) < 300
-
-
-@pytest.fixture
-def experiment_file():
-    made = []
-
-    def write(name, text):
-        path = EXPERIMENTS_DIR / f"{name}.yaml"
-        path.write_text(text)
-        made.append(path)
-        return name
-
-    yield write
-    for path in made:
-        path.unlink()
 
 
 @pytest.mark.parametrize("text,fragments", [

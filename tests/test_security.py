@@ -10,7 +10,7 @@ from conftest import nnfb
 
 from nnfbctl import registry
 from nnfbctl.config import guard
-from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
+from nnfbctl.paths import CONF_DIR
 
 PWNED = "pwned.txt"
 
@@ -70,21 +70,6 @@ def test_hydra_node_cannot_run_code(tmp_path, overrides, key):
     assert result.returncode == 2
     assert _one_error_line(result).startswith(f"nnfb: error: {key}: ")
     assert not (tmp_path / PWNED).exists()
-
-
-@pytest.fixture
-def experiment_file():
-    written = []
-
-    def write(name, text):
-        path = EXPERIMENTS_DIR / f"_test_{name}_{os.getpid()}.yaml"
-        path.write_text(text)
-        written.append(path)
-        return path.stem
-
-    yield write
-    for path in written:
-        path.unlink()
 
 
 @pytest.mark.parametrize("body, key", [
