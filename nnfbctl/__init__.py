@@ -6,7 +6,7 @@ The library is usable without Hydra::
 
     from nnfbctl import simulate
     from nnfbctl.plants.twolink import TwoLinkArm
-    from nnfbctl.controllers.lewis_nn import LewisNN
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
     from nnfbctl.references.sinusoid import Sinusoid
 
     eye = jnp.eye(2)

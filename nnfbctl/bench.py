@@ -33,7 +33,7 @@ TARGET_W2_GB = 4.0
 def w1_components():
     import jax.numpy as jnp
 
-    from nnfbctl.controllers.lewis_nn import LewisNN
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 

@@ -42,8 +42,8 @@ experiment = cache(run_experiment_file)
 def nn_vs_pd():
     """002 Table 1 / 000 Theorem 1: PD and the Lewis NN controller with the same Kv = 20,
     Lam = 5 on the two-link arm and Lewis's reference, T = 20 s."""
-    from nnfbctl.controllers.lewis_nn import LewisNN
-    from nnfbctl.controllers.pd import PD
+    from nnfbctl.controllers.classical.pd import PD
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 
@@ -55,7 +55,7 @@ def nn_vs_pd():
 @cache
 def nn_weights():
     """The Lewis NN controller of :func:`nn_vs_pd` over 60 s (weight norms plateau)."""
-    from nnfbctl.controllers.lewis_nn import LewisNN
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 
@@ -66,7 +66,7 @@ def nn_weights():
 @cache
 def ct_approx():
     """004: computed torque with m1_hat = 0.85, m2_hat = 2.2, Kp = 100, Kv = 20, qd = sin t."""
-    from nnfbctl.controllers.computed_torque import ComputedTorque
+    from nnfbctl.controllers.classical.computed_torque import ComputedTorque
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 
@@ -79,7 +79,7 @@ def ct_approx():
 @cache
 def ct_exact():
     """Computed torque with the true model, Kp = 100, Kv = 20, qd = sin t, 6 s."""
-    from nnfbctl.controllers.computed_torque import ComputedTorque
+    from nnfbctl.controllers.classical.computed_torque import ComputedTorque
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 
@@ -91,7 +91,7 @@ def ct_exact():
 @cache
 def pd_integral():
     """PD and PID (Ki = 50) holding the set-point (0.5, -0.3) against gravity, 20 s."""
-    from nnfbctl.controllers.pd import PD
+    from nnfbctl.controllers.classical.pd import PD
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.setpoint import SetPoint
 
@@ -106,7 +106,7 @@ FEEDBACK_LINEARIZATION_KV = 4.0
 @cache
 def feedback_linearization():
     """000: feedback linearization of ``linear2`` with the known f, Kv = 4, Lam = 2, 2 s."""
-    from nnfbctl.controllers.feedback_linearization import FeedbackLinearization
+    from nnfbctl.controllers.classical.feedback_linearization import FeedbackLinearization
     from nnfbctl.plants.linear2 import Linear2
     from nnfbctl.references.sinusoid import Sinusoid
 

@@ -7,11 +7,12 @@ A factory is marked where it is defined::
         @classmethod
         def create(cls, Kv, Lam): ...
 
-which records ``nnfbctl.controllers.pd.PD.create`` as a controller factory when the class is
-created. :func:`resolve` turns a ``_target_`` string into a factory by importing the module the
-string names (only modules of the component packages) and looking the whole string up in the
-registry: no attribute of anything is walked, so a string that reaches some other callable
-through a module's imports (``nnfbctl.cli.os.system``) names nothing.
+which records ``nnfbctl.controllers.classical.pd.PD.create`` as a controller factory when the
+class is created. :func:`resolve` turns a ``_target_`` string into a factory by importing the
+module the string names (only modules of the component packages, subpackages included) and
+looking the whole string up in the registry: no attribute of anything is walked, so a string
+that reaches some other callable through a module's imports (``nnfbctl.cli.os.system``) names
+nothing.
 """
 
 import importlib
@@ -89,9 +90,9 @@ def _import_named_module(target, package):
 
 
 def known(group):
-    """Every factory of ``group`` (imports the group's modules)."""
+    """Every factory of ``group`` (imports the group's modules, subpackages included)."""
     package = importlib.import_module(COMPONENT_PACKAGES[group])
-    for info in pkgutil.iter_modules(package.__path__, package.__name__ + "."):
+    for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
         importlib.import_module(info.name)
     return sorted(t for t, f in FACTORIES.items() if f.group == group)
 

@@ -8,8 +8,8 @@ import pytest
 from nnfbctl import claims
 from nnfbctl.claims import compose_experiment, experiment
 from nnfbctl.config.build import build
-from nnfbctl.controllers.adaptive_ct import lyapunov_P
-from nnfbctl.controllers.modeling_error import gain_condition
+from nnfbctl.controllers.adaptive.adaptive_ct import lyapunov_P
+from nnfbctl.controllers.adaptive.modeling_error import gain_condition
 from nnfbctl.errors import ConfigError
 from nnfbctl.plants.lagrange1 import Lagrange1
 from nnfbctl.plants.linear2 import Linear2

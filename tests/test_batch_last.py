@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from nnfbctl import simulate, simulate_batch
-from nnfbctl.controllers.lewis_nn import LewisNN
+from nnfbctl.controllers.nn.lewis_nn import LewisNN
 from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.noise import held_normal, key_from_seed
 from nnfbctl.plants.twolink import TwoLinkArm

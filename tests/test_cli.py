@@ -137,7 +137,7 @@ def test_target_outside_package_refused_in_an_experiment_file(tmp_path):
 
 def test_cfg_job_and_help(tmp_path):
     cfg = nnfb("run", "--cfg", "job", "controller=pd", cwd=tmp_path)
-    assert cfg.returncode == 0 and "nnfbctl.controllers.pd.PD.create" in cfg.stdout
+    assert cfg.returncode == 0 and "nnfbctl.controllers.classical.pd.PD.create" in cfg.stdout
     help_text = nnfb("run", "--help", cwd=tmp_path)
     assert help_text.returncode == 0
     groups = next(line for line in help_text.stdout.splitlines() if line.startswith("controller:"))

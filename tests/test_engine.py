@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from nnfbctl import simulate, simulate_batch
-from nnfbctl.controllers.lewis_nn import LewisNN
-from nnfbctl.controllers.pd import PD
+from nnfbctl.controllers.classical.pd import PD
+from nnfbctl.controllers.nn.lewis_nn import LewisNN
 from nnfbctl.engine.adaptive import simulate_adaptive
 from nnfbctl.plants.twolink import TwoLinkArm
 from nnfbctl.references.sinusoid import Sinusoid

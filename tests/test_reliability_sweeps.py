@@ -414,7 +414,7 @@ def test_adaptive_run_stops_where_the_state_leaves_the_bound():
     """An unstable loop (a spring pushing away, y'' + 4 y' - 29 y = ... under weak PD): DOP853
     stops where the state leaves the bound, within the logging block where the fixed-step run
     saw it leave, and keeps the samples before it."""
-    from nnfbctl.controllers.pd import PD
+    from nnfbctl.controllers.classical.pd import PD
     from nnfbctl.engine.adaptive import simulate_adaptive
     from nnfbctl.engine.simulate import simulate
     from nnfbctl.plants.linear2 import Linear2
@@ -436,7 +436,7 @@ def test_interrupted_adaptive_run_keeps_the_samples_computed(monkeypatch):
     """Ctrl-C inside the solver: the samples computed so far are kept, equal to those of the
     run left alone, and the run is marked interrupted."""
     import nnfbctl.engine.adaptive as adaptive_module
-    from nnfbctl.controllers.lewis_nn import LewisNN
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 

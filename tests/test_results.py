@@ -56,7 +56,7 @@ def test_import_nnfbctl_does_not_import_pandas_or_matplotlib():
 def test_trajectory_to_pandas_matches_its_columns():
     import jax.numpy as jnp
 
-    from nnfbctl.controllers.pd import PD
+    from nnfbctl.controllers.classical.pd import PD
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 

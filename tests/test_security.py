@@ -20,7 +20,7 @@ WALKS = [
     ("reference", "nnfbctl.references.sinusoid.jnp.save"),
     ("plant", "nnfbctl.plants.twolink.MechanicalPlant.create"),
     ("plant", "nnfbctl.config.build.importlib.import_module"),
-    ("controller", "nnfbctl.controllers.pd.PD.create.__globals__"),
+    ("controller", "nnfbctl.controllers.classical.pd.PD.create.__globals__"),
     ("controller", "nnfbctl.runner.importlib.import_module"),
     ("controller", "nnfbctl.plants.twolink.TwoLinkArm.create"),  # a factory of another group
     ("controller", "os.system"),
@@ -171,9 +171,26 @@ def test_every_config_target_is_a_registered_factory_of_its_group():
             assert registry.resolve(target, group).target == target, path
 
 
-@pytest.mark.parametrize("target", ["nnfbctl.controllers.pd.PD", "nnfbctl.controllers.pd",
-                                    "nnfbctl.controllers.pd.PD.create.__func__",
-                                    "nnfbctl.controllers.pd.factory", None, 3])
+def test_a_refused_controller_target_lists_every_controller_factory_in_the_subpackages(tmp_path):
+    import yaml
+
+    # a fresh process: the factories known are those registry.known found, none imported before
+    result = nnfb("run", "controller._target_=nnfbctl.controllers.nope.Nope.create",
+                  "sim.t_final=0.1", cwd=tmp_path)
+    assert result.returncode == 2
+    known = _one_error_line(result).partition("(known: ")[2].partition("; nnfb list")[0]
+    configured = {".".join(yaml.safe_load(path.read_text())["_target_"].split(".")[-2:])
+                  for path in (CONF_DIR / "controller").glob("*.yaml")}
+    assert sorted(known.split(", ")) == sorted(configured)
+
+
+@pytest.mark.parametrize("target", ["nnfbctl.controllers.classical.pd.PD",
+                                    "nnfbctl.controllers.classical.pd",
+                                    "nnfbctl.controllers.classical",
+                                    "nnfbctl.controllers.classical.pd.PD.create.__func__",
+                                    "nnfbctl.controllers.classical.pd.factory",
+                                    "nnfbctl.controllers.robust.adaptive_robust.AdaptiveLIP.create",
+                                    None, 3])
 def test_registry_resolves_only_whole_registered_names(target):
     with pytest.raises(registry.UnknownTarget):
         registry.resolve(target, "controller")

@@ -1,5 +1,5 @@
 # Adaptive plus robust: the LIP adaptive law and the boundary-layer term (000)
-_target_: nnfbctl.controllers.adaptive_robust.AdaptiveRobust.create
+_target_: nnfbctl.controllers.robust.adaptive_robust.AdaptiveRobust.create
 Gamma: 10.0
 theta0: 0.0
 estimate_friction: false

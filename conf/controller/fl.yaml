@@ -1,2 +1,2 @@
 # Feedback linearization with known f, tau = f(x) + Kv r (000)
-_target_: nnfbctl.controllers.feedback_linearization.FeedbackLinearization.create
+_target_: nnfbctl.controllers.classical.feedback_linearization.FeedbackLinearization.create

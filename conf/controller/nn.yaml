@@ -1,5 +1,5 @@
 # Lewis two-layer NN controller with backprop tuning (002 Table 1, 000 Theorem 1)
-_target_: nnfbctl.controllers.lewis_nn.LewisNN.create
+_target_: nnfbctl.controllers.nn.lewis_nn.LewisNN.create
 hidden: 10                   # L, sigmoid hidden units
 F: 50.0                      # output-layer learning rate, F = F I
 G: 10.0                      # hidden-layer learning rate, G = G I

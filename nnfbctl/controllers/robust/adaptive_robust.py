@@ -8,9 +8,9 @@ boundary-layer term of :mod:`robust` for a bounded remainder (unmodelled frictio
 
 import jax.numpy as jnp
 
-from nnfbctl.controllers.adaptive_lip import AdaptiveLIP
+from nnfbctl.controllers.adaptive.adaptive_lip import AdaptiveLIP
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
-from nnfbctl.controllers.robust import BoundingFunction, boundary_layer_term
+from nnfbctl.controllers.robust.robust import BoundingFunction, boundary_layer_term
 from nnfbctl.errors import require_positive
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory

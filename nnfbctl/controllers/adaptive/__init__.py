@@ -1,0 +1,1 @@
+"""Adaptive laws: Slotine-Li (LIP), Craig's adaptive computed torque, modeling error."""

@@ -1,0 +1,1 @@
+"""Classical laws: PD, computed torque, feedback linearization."""

@@ -1,0 +1,1 @@
+"""Neural-network laws: the Lewis NN controller."""

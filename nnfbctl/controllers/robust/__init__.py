@@ -1,0 +1,1 @@
+"""Robust laws: the robust controller and adaptive plus robust."""
