@@ -16,7 +16,7 @@ from nnfbctl.config.schema import register
 from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
 from nnfbctl.run_folder import undo_run
-from nnfbctl.sweep.batched import validate_representatives
+from nnfbctl.sweep.overrides import validate_representatives
 from nnfbctl.sweep.size import limit_sweep_size
 from nnfbctl.sweep.summary import listing_members
 

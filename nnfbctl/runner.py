@@ -28,10 +28,9 @@ def run_simulation(setup):
                                  t_final=sim["t_final"], dt=sim["dt"], every=every,
                                  bound=sim["bound"], rtol=sim["rtol"], atol=sim["atol"],
                                  final_window=window)
-    return simulate(setup.plant, setup.controller, setup.reference, t_final=sim["t_final"],
-                    dt=sim["dt"], method=sim["integrator"], every=every, bound=sim["bound"],
-                    progress=progress_bar("simulating", sim["progress"]), final_window=window,
-                    sampling=setup.sampling)
+    return simulate(setup.plant, setup.controller, setup.reference,
+                    progress=progress_bar("simulating", sim["progress"]),
+                    **setup.integration_plan())
 
 
 SINK_FILES = {"parquet": "timeseries.parquet", "rerun": "recording.rrd", "metrics": "metrics.json"}

@@ -162,7 +162,7 @@ def test_members_whose_folders_cannot_be_written_fail_alone(tmp_path):
 def _built_members(tmp_path, gains, controller="pd"):
     from nnfbctl.config.build import build, config_text, job_config
     from nnfbctl.config.compose import compose
-    from nnfbctl.sweep.batched import Member
+    from nnfbctl.sweep.members import Member, Phase
 
     members = []
     for i, kv in enumerate(gains):
@@ -170,6 +170,7 @@ def _built_members(tmp_path, gains, controller="pd"):
                                   "sim.t_final=0.2", METRICS]))
         m = Member(i, [f"gains.Kv={kv}"])
         m.setup, m.config_yaml, m.out_dir = build(job), config_text(job), tmp_path / str(i)
+        m.phase = Phase.BUILT
         members.append(m)
     return members
 
@@ -193,7 +194,7 @@ def _stacking_fails(monkeypatch, fails):
 def test_a_member_that_breaks_its_chunk_is_isolated(tmp_path, monkeypatch):
     """The chunk holding a member whose components cannot be batched is retried member by
     member: that member fails with the error, the others are simulated and written."""
-    from nnfbctl.sweep.batched import run_share
+    from nnfbctl.sweep.groups import run_share
 
     bad_gain = 13.5
 
@@ -215,7 +216,7 @@ def test_a_member_that_breaks_its_chunk_is_isolated(tmp_path, monkeypatch):
 def test_an_error_of_the_whole_structure_is_not_retried_member_by_member(tmp_path, monkeypatch):
     """Every member of the failed chunk failing alone with the chunk's error: the rest of the
     group shares it and is marked failed without being tried."""
-    from nnfbctl.sweep.batched import run_share
+    from nnfbctl.sweep.groups import run_share
 
     attempts = _stacking_fails(monkeypatch, lambda items: True)
     members = _built_members(tmp_path, (10, 20, 30, 40, 50, 60))
@@ -327,7 +328,7 @@ def test_a_worker_dies_with_its_killed_parent(tmp_path):
 
 
 def test_a_stop_signal_while_waiting_for_a_worker_asks_it_to_stop_and_waits_on():
-    from nnfbctl.sweep.batched import _share_result
+    from nnfbctl.sweep.workers import share_result
 
     class Future:
         calls = 0
@@ -339,7 +340,7 @@ def test_a_stop_signal_while_waiting_for_a_worker_asks_it_to_stop_and_waits_on()
             return "the worker's results"
 
     stop, future = threading.Event(), Future()
-    assert _share_result(future, stop) == "the worker's results"
+    assert share_result(future, stop) == "the worker's results"
     assert stop.is_set() and future.calls == 2
 
 

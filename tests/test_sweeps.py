@@ -256,7 +256,8 @@ def test_interrupted_share_keeps_what_it_finished(tmp_path):
     started are skipped, and every member still gets a metrics.json saying so."""
     from nnfbctl.config.build import build, config_text, job_config
     from nnfbctl.config.compose import compose
-    from nnfbctl.sweep.batched import Member, run_share
+    from nnfbctl.sweep.groups import run_share
+    from nnfbctl.sweep.members import Member, Phase
 
     members = []
     for i, kv in enumerate((10, 20, 30)):
@@ -264,6 +265,7 @@ def test_interrupted_share_keeps_what_it_finished(tmp_path):
                                   "record.sinks=[metrics]"]))
         m = Member(i, [f"gains.Kv={kv}"])
         m.setup, m.config_yaml, m.out_dir = build(job), config_text(job), tmp_path / str(i)
+        m.phase = Phase.BUILT
         members.append(m)
 
     def ctrl_c(done):
@@ -311,7 +313,7 @@ def test_member_from_resolved_base_equals_hydra_composition():
     as it was."""
     from nnfbctl.config.build import job_config
     from nnfbctl.config.compose import compose
-    from nnfbctl.sweep.batched import ResolvedBase
+    from nnfbctl.sweep.members import ResolvedBase
 
     base = compose(["controller=nn"])
     before = job_config(base)

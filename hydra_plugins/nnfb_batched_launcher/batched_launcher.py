@@ -1,4 +1,5 @@
-"""Registers ``hydra/launcher=batched``; the work is in :mod:`nnfbctl.sweep.batched`."""
+"""Registers ``hydra/launcher=batched``; the work is in :mod:`nnfbctl.sweep.batched` (and the
+modules beside it)."""
 
 from dataclasses import dataclass
 

@@ -152,6 +152,14 @@ class Setup:
     record: dict
     sampling: object = None  # closed_loop.Sampling of a sampled-data controller
 
+    def integration_plan(self):
+        """The keyword arguments of the engine's ``simulate`` and ``simulate_batch``: what the
+        members of one vectorized simulation share."""
+        sim, record = self.sim, self.record
+        return {"t_final": sim["t_final"], "dt": sim["dt"], "method": sim["integrator"],
+                "every": record["every"], "bound": sim["bound"],
+                "final_window": record["final_window"], "sampling": self.sampling}
+
 
 def no_such_key(allowed):
     return f"no such key; allowed: {', '.join(k for k in allowed if k != '_target_')}"
