@@ -134,7 +134,7 @@ def test_a_member_whose_plan_does_not_tile_fails_alone(tmp_path, launcher):
     rows = {r["sim.dt"]: r for r in summary_rows(root)}
     assert rows[0.001]["status"] == "ok" and rows[0.001]["t_end"] == pytest.approx(0.2)
     assert rows[20.0]["status"] == "failed"
-    assert "sim.t_final=0.2 must be a whole multiple of sim.dt=20.0" in rows[20.0]["error"]
+    assert "sim.t_final: must be a whole multiple of sim.dt = 20, got 0.2" in rows[20.0]["error"]
 
 
 def test_members_whose_folders_cannot_be_written_fail_alone(tmp_path):
