@@ -275,7 +275,7 @@ def test_every_numeric_value_must_be_finite(choice):
 def test_scalar_parameters_refuse_lists_and_unknown_keys_are_named(choice):
     job = JOBS[choice]
     group = choice.split("=")[0]
-    target = resolve_target(job[group]["_target_"], group)
+    target = resolve_target(job[group]["_target_"], f"{group}._target_")
     scalars = [name for name, p in inspect.signature(target.function).parameters.items()
                if p.annotation in (int, float) and name in job[group]]
     for key in scalars:
