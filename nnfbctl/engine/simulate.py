@@ -128,8 +128,8 @@ def _segment(components, carry, dt, bound, n_steps, window_start, *, blocks, eve
     healthy = closed_loop.is_healthy
     if batch is not None:
         healthy = vmap_last(healthy, (-1, None), batch[1])
-    _, signal_shapes = jax.eval_shape(advance, components, carry[0], carry[1], dt)
-    no_signals = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), signal_shapes)
+    no_signals = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype),
+                                        _signal_shapes(components, carry[1], batch))
 
     def inner(c, i):
         k, y, acc, logged = c
@@ -153,7 +153,29 @@ def _segment(components, carry, dt, bound, n_steps, window_start, *, blocks, eve
     return jax.lax.scan(block, carry, None, length=blocks)
 
 
-def _initial_carry(components, method="rk4", sampling=None, batch=None):
+_shapes = {}
+
+
+def _signal_shapes(components, y, batch=None):
+    """The shapes of the signals at one grid point, by role, traced once per structure and
+    shapes (from one evaluation of the closed loop, not a whole step; a sampled-data state's
+    held inputs have the shapes of the input)."""
+    leaves, treedef = jax.tree_util.tree_flatten((components, y))
+    key = (treedef, tuple((np.shape(x), str(getattr(x, "dtype", type(x)))) for x in leaves),
+           str(batch))
+
+    def at(components, y):
+        return closed_loop.sample_signals(*components, 0.0, (y[0], y[1]))
+
+    if key not in _shapes:
+        if batch is not None:
+            axes, members = batch
+            at = vmap_last(at, (axes, -1), members)
+        _shapes[key] = jax.eval_shape(at, components, y)
+    return _shapes[key]
+
+
+def _initial_carry(components, sampling=None, batch=None):
     """``(k, y, statistics, alive, k_dead)`` at the start of a run."""
 
     def initial(components):
@@ -166,17 +188,15 @@ def _initial_carry(components, method="rk4", sampling=None, batch=None):
         axes, members = batch
         y0, flags = vmap_last(initial, (axes,), members)(components), (members,)
     k0 = jnp.asarray(0, jnp.int64)
-    _, shapes = jax.eval_shape(_advance(method, sampling, batch), components, k0, y0,
-                               jnp.asarray(1.0))
+    shapes = _signal_shapes(components, y0, batch)
     return (k0, y0, statistics.initial(shapes), jnp.ones(flags, bool),
             jnp.full(flags, -1, jnp.int64))
 
 
-def sample_shapes(components, method="rk4", sampling=None):
+def sample_shapes(components, sampling=None):
     """The shapes of one logged sample of a run (by role), without running it."""
-    k0, y0, acc, _, _ = _initial_carry(components, method, sampling)
-    _, shapes = jax.eval_shape(_advance(method, sampling, None), components, k0, y0,
-                               jnp.asarray(1.0))
+    _, y0, acc, _, _ = _initial_carry(components, sampling)
+    shapes = dict(_signal_shapes(components, y0))
     shapes["diagnostic"] = {**shapes["diagnostic"], **statistics.logged(acc)}
     return shapes
 
@@ -227,7 +247,7 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress, fi
     batch = None if batched is False else batched
     segment = partial(_segment, blocks=blocks, every=every, method=method, sampling=sampling,
                       batch=batch)
-    init = partial(_initial_carry, method=method, sampling=sampling, batch=batch)
+    init = partial(_initial_carry, sampling=sampling, batch=batch)
     scalars = (jnp.asarray(dt, float), jnp.asarray(bound, float),
                jnp.asarray(n_steps, jnp.int64),
                jnp.asarray(statistics.window_start(t_final, dt, final_window), jnp.int64))
@@ -386,7 +406,7 @@ def logged_signals(components, *, t_final, dt, method="rk4", every=10, bound=1e6
     through the closed loop)."""
     n_steps = step_count(t_final, dt, every)
     blocks = n_steps // every + 1
-    carry = _initial_carry(components, method, sampling)
+    carry = _initial_carry(components, sampling)
     scalars = (jnp.asarray(dt, float), jnp.asarray(bound, float), jnp.asarray(n_steps),
                jnp.asarray(statistics.window_start(t_final, dt, final_window)))
     (_, _, stats, _, _), (nested, _) = _segment(components, carry, *scalars, blocks=blocks,
