@@ -89,6 +89,11 @@ class Plant(ABC):
         """Points to draw the mechanism at ``q`` (shape ``(points, 2)``), or ``None``."""
         return None
 
+    def can_draw(self):
+        """Whether :meth:`drawing` draws anything (found without computing a drawing)."""
+        q = jax.ShapeDtypeStruct((self.n_joints,), jnp.float64)
+        return jax.eval_shape(self.drawing, q) is not None
+
 
 class Reference(ABC):
     """The desired trajectory: ``reference(t)`` is a :class:`~nnfbctl.types.ReferenceSample`

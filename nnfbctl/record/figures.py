@@ -296,7 +296,7 @@ def arm_points(frame):
     from nnfbctl.config.build import build_component
 
     plant = build_component(frame.attrs["config"]["plant"], "plant")
-    if plant.drawing(plant.initial_state()[:plant.n_joints]) is None:
+    if not plant.can_draw():
         raise ConfigError("RUN", f"plant {plant_choice(frame)!r} has no drawing; "
                           "nnfb animate draws arms (plant=twolink)")
     positions = jax.vmap(plant.drawing)

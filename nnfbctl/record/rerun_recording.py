@@ -108,7 +108,7 @@ def _send(rec, rr, traj, plant, config_yaml):
         if names:
             views.append(rrb.TimeSeriesView(origin=f"/{folder}",
                                             name=f"{title}: {', '.join(names)}"))
-    if plant.drawing(traj[position][0]) is not None:
+    if plant.can_draw():
         _send_arm(rr, send_columns, traj, plant)
         views.append(rrb.Spatial2DView(origin="/arm", name="arm"))
     log_static("/config", rr.TextDocument(f"```yaml\n{config_yaml}```",
