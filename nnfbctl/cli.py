@@ -6,7 +6,7 @@
     nnfb show [RUN]             a run's overrides, config and metrics
     nnfb plot [RUN] [-o PNG]    static figures of a run (angles, errors, torques, learning)
     nnfb plot RUN RUN ...       several runs overlaid (also: --sweep DIR [--members 0,3,5])
-    nnfb animate [RUN] [-o GIF] the arm's motion as a GIF (or MP4 with ffmpeg)
+    nnfb animate [RUN] [-o GIF] the arm's motion as a GIF (or an MP4)
     nnfb list [GROUP] [-v]      options of each config group (-v: whole descriptions)
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
@@ -263,7 +263,7 @@ def cmd_animate(argv):
     parser = argparse.ArgumentParser(prog="nnfb animate",
                                      description="the arm's motion as a GIF or MP4")
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
-    parser.add_argument("-o", "--output", help="FILE.gif or FILE.mp4 (needs ffmpeg); default "
+    parser.add_argument("-o", "--output", help="FILE.gif or FILE.mp4 (ffmpeg: on PATH or the bundled one); default "
                         "RUN/animation.gif; the folder is created if missing")
     parser.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
     parser.add_argument("--speed", type=float, default=1.0,

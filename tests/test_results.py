@@ -2,7 +2,6 @@
 ``nnfb summary`` on top of them."""
 
 import json
-import shutil
 
 import matplotlib
 import numpy as np
@@ -197,12 +196,28 @@ def test_animate_writes_a_gif_with_a_frame_per_step(folders, tmp_path):
     assert result.returncode == 0, result.stderr
     with Image.open(out) as gif:
         assert gif.n_frames == 11  # t = 0, 0.1, ..., 1 s
-    mp4 = nnfb("animate", "outputs/one", "-o", str(tmp_path / "arm.mp4"), cwd=cwd)
-    if shutil.which("ffmpeg") is None:
-        assert mp4.returncode == 2 and "needs ffmpeg" in mp4.stderr
-        assert not (tmp_path / "arm.mp4").exists()
-    else:
-        assert mp4.returncode == 0, mp4.stderr
+    mp4 = nnfb("animate", "outputs/one", "-o", str(tmp_path / "arm.mp4"), "--fps", "10",
+               cwd=cwd)
+    assert mp4.returncode == 0, mp4.stderr
+    import imageio_ffmpeg
+
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "arm.mp4"))
+    assert frames == 11 and seconds == pytest.approx(1.1, abs=0.05)
+
+
+def test_animate_refuses_mp4_without_any_ffmpeg(folders, tmp_path, monkeypatch):
+    """With no ffmpeg on PATH and none bundled, .mp4 is refused before anything is written."""
+    import matplotlib
+
+    from nnfbctl.errors import ConfigError
+    from nnfbctl.record import figures
+
+    monkeypatch.setitem(__import__("sys").modules, "imageio_ffmpeg", None)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.setitem(matplotlib.rcParams, "animation.ffmpeg_path", "ffmpeg")
+    with pytest.raises(ConfigError, match="writing .mp4 needs ffmpeg"):
+        figures.check_animation_output(tmp_path / "arm.mp4")
+    assert not (tmp_path / "arm.mp4").exists()
 
 
 def test_animate_refuses_a_plant_without_a_drawing(tmp_path):

@@ -278,11 +278,27 @@ def animation_frames(t, fps, speed):
     return np.minimum(np.searchsorted(t, times - 1e-9), len(t) - 1)
 
 
-def check_animation_output(out):
+def use_bundled_ffmpeg():
+    """Point matplotlib at the ffmpeg of ``imageio-ffmpeg`` (a dependency) unless one is on
+    ``PATH``; ``False`` if neither is there."""
+    import shutil
+
+    import matplotlib
     from matplotlib import animation
 
+    if shutil.which("ffmpeg") is None:
+        try:
+            import imageio_ffmpeg
+
+            matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        except (ImportError, RuntimeError):
+            return False
+    return animation.writers.is_available("ffmpeg")
+
+
+def check_animation_output(out):
     out = check_output(out, ANIMATION_SUFFIXES)
-    if out.suffix.lower() == ".mp4" and not animation.writers.is_available("ffmpeg"):
+    if out.suffix.lower() == ".mp4" and not use_bundled_ffmpeg():
         raise ConfigError("-o", "writing .mp4 needs ffmpeg, which was not found on PATH; "
                           "write a .gif instead")
     return out
