@@ -263,7 +263,7 @@ def cmd_animate(argv):
     parser = argparse.ArgumentParser(prog="nnfb animate",
                                      description="the arm's motion as a GIF or MP4")
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
-    parser.add_argument("-o", "--output", help="FILE.gif or FILE.mp4 (ffmpeg: on PATH or the bundled one); default "
+    parser.add_argument("-o", "--output", help="FILE.gif or FILE.mp4; default "
                         "RUN/animation.gif; the folder is created if missing")
     parser.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
     parser.add_argument("--speed", type=float, default=1.0,
