@@ -3,6 +3,7 @@
 defaults:
   - plant: twolink
   - world: default
+  - actuator: none
   - controller: nn
   - reference: lewis
   - gains: lewis

@@ -24,7 +24,8 @@ from pathlib import Path
 
 SUBCOMMANDS = ("run", "view", "ls", "show", "plot", "list", "summary", "tune", "animate",
                "reproduce")
-GROUPS = ("plant", "controller", "reference", "gains", "sim", "record", "experiment")
+GROUPS = ("plant", "world", "actuator", "controller", "reference", "gains", "sim", "record",
+          "experiment")
 
 
 def _fail(message, code=2):

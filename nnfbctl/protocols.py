@@ -1,4 +1,4 @@
-"""The contracts between the engine and the components: plant, controller, reference.
+"""The contracts between the engine and the components: plant, actuator, controller, reference.
 
 Every component is a frozen dataclass registered as a pytree (:func:`nnfbctl.pytree.component`)
 that subclasses one of these bases. The engine calls only the methods declared here; every
@@ -85,6 +85,11 @@ class Plant(ABC):
         """The true outputs by name (``{"q": ..., "qdot": ...}``), logged every sample."""
         return dict(self.true_measurement(x)._asdict())
 
+    def logged_inputs(self, t, x, u) -> Signals:
+        """What the plant does with the commanded input ``u``, logged beside it (an actuator's
+        output); nothing by default."""
+        return {}
+
     def drawing(self, q):
         """Points to draw the mechanism at ``q`` (shape ``(points, 2)``), or ``None``."""
         return None
@@ -93,6 +98,21 @@ class Plant(ABC):
         """Whether :meth:`drawing` draws anything (found without computing a drawing)."""
         q = jax.ShapeDtypeStruct((self.n_joints,), jnp.float64)
         return jax.eval_shape(self.drawing, q) is not None
+
+
+class Actuator(ABC):
+    """Between the controller's command ``v`` and the plant's input ``u``:
+    ``u, s_dot = apply(t, v, s)`` with the actuator's own state ``s`` (a backlash's position;
+    an empty array for a static map such as a deadzone or a saturation). ``ideal`` marks the
+    identity, which leaves the plant as it is."""
+
+    ideal: ClassVar[bool] = False
+
+    def initial_state(self, n_inputs) -> State:
+        return jnp.zeros(0)
+
+    @abstractmethod
+    def apply(self, t, v, s) -> tuple[jax.Array, State]: ...
 
 
 class Reference(ABC):

@@ -25,6 +25,7 @@ COMPONENT_PACKAGES = {
     "controller": "nnfbctl.controllers",
     "reference": "nnfbctl.references",
     "world": "nnfbctl.plants",
+    "actuator": "nnfbctl.actuators",
 }
 
 

@@ -1,7 +1,8 @@
 """Every component against the contracts, generated from ``conf/``: a new plant, controller,
 reference or experiment is covered by adding its YAML file.
 
-For every plant x controller pair (with the refusals expected below, each with its message):
+For every plant x controller pair (with the refusals expected below, each with its message),
+and every actuator on every plant:
 the pair builds, the right-hand side has the state's structure and shapes, a short run stays
 finite, a batch of 3 members equals the 3 runs alone, and the gradient of a metric through the
 run is finite. Every model passes the mechanical identities, every reference's derivatives are
@@ -51,9 +52,15 @@ def test_expected_refusals(plant, controller):
         build(compose_pair(plant, controller))
 
 
-@pytest.mark.parametrize("plant, controller", [p for p in PAIRS if p not in REFUSED])
-def test_pair_follows_the_contracts(plant, controller):
-    setups = [build(compose_pair(plant, controller, f"gains.Kv={kv}")) for kv in (20, 25, 30)]
+CASES = [(p, c, "none") for p, c in PAIRS if (p, c) not in REFUSED] + [
+    (plant, "pd", actuator) for plant in options("plant") for actuator in options("actuator")
+    if actuator != "none"]
+
+
+@pytest.mark.parametrize("plant, controller, actuator", CASES)
+def test_pair_follows_the_contracts(plant, controller, actuator):
+    setups = [build(compose_pair(plant, controller, f"gains.Kv={kv}", f"actuator={actuator}"))
+              for kv in (20, 25, 30)]
     setup = setups[0]
     state = closed_loop.initial_state(setup.plant, setup.controller)
     rate = closed_loop.right_hand_side(setup.plant, setup.controller, setup.reference)(0.0, state)

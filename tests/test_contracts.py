@@ -117,10 +117,26 @@ def test_fast_sampling_approaches_the_continuous_loop():
                              "does not measure"),
     (["+world.noise.i=0.1"], "world.noise.i: the plant has no output 'i'"),
     (["world.payload_mass=1", "plant=linear2"], "world.payload_mass: this plant has no payload"),
+    (["actuator=saturation", "actuator.u_max=0"], "actuator.u_max: must be > 0"),
+    (["actuator=saturation", "actuator.u_max=[1,2,3]"], "actuator.u_max: must be a number or a "
+                                                        "list of 2"),
 ])
 def test_contract_refusals(overrides, message):
     with pytest.raises(ConfigError, match=re.escape(message)):
         build(compose(["controller=pd", *overrides]))
+
+
+def test_saturation_limits_the_applied_input_and_logs_it():
+    setup = build(compose(["controller=pd", "actuator=saturation", "actuator.u_max=[30,10]",
+                           "sim.t_final=0.5", "record.every=1", "sim.progress=false"]))
+    traj = run_simulation(setup)
+    tau, applied = traj["tau"], traj["actuator_out"]
+    assert traj.roles["actuator_out"] == "actuator"
+    np.testing.assert_array_equal(applied, np.clip(tau, [-30, -10], [30, 10]))
+    assert np.abs(tau[:, 0]).max() > 30 and np.abs(applied).max(axis=0).tolist() == [30, 10]
+    unsaturated = run_simulation(build(compose(["controller=pd", "sim.t_final=0.5",
+                                                "record.every=1", "sim.progress=false"])))
+    assert not np.allclose(traj["q"], unsaturated["q"])
 
 
 def test_sampled_sweep_is_batched_and_equals_the_basic_launcher(tmp_path):

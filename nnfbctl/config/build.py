@@ -308,11 +308,16 @@ def shared(key, make):
     return _shared_components[key]
 
 
-def build_plant(plant_params, world_params):
-    """The plant in its world, the world's values checked against the plant."""
+def build_plant(plant_params, world_params, actuator_params):
+    """The plant in its world (the world's values checked against the plant), driven through
+    its actuator unless that is the ideal one."""
+    from nnfbctl.actuators.actuated import ActuatedPlant
+
     plant = build_component(plant_params, "plant")
     world = build_component(world_params, "world")
-    return plant.with_world(world.bind(plant))
+    plant = plant.with_world(world.bind(plant))
+    actuator = build_component(actuator_params, "actuator", n_inputs=plant.n_inputs)
+    return plant if actuator.ideal else ActuatedPlant.create(plant, actuator)
 
 
 def build_sampling(sample_period, delay, sim):
@@ -363,8 +368,8 @@ def build(cfg, choices=None):
     sim, record = job["sim"], job["record"]
     check_sim(sim)
     check_record(record, sim)
-    plant = shared(("plant", repr(job["plant"]), repr(job["world"])),
-                   lambda: build_plant(job["plant"], job["world"]))
+    plant = shared(("plant", repr(job["plant"]), repr(job["world"]), repr(job["actuator"])),
+                   lambda: build_plant(job["plant"], job["world"], job["actuator"]))
     n = plant.n_joints
     gains = build_gains(job["gains"], n)
     reference = shared(("reference", repr(job["reference"]), n),

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import jax
 import jax.numpy as jnp
 
-ROLES = ("output", "reference", "tracking", "input", "controller", "diagnostic")
+ROLES = ("output", "reference", "tracking", "input", "actuator", "controller", "diagnostic")
 
 
 @dataclass(frozen=True)
@@ -61,13 +61,15 @@ def right_hand_side(plant, controller, reference, with_signals=False):
 def signals(plant, controller, reference, t, x, z, ref, u, own):
     """What is logged at ``t``, by role and by the names the components declare: the plant's
     true outputs, the reference, the tracking signals from the true outputs, the input as
-    applied, the controller's own signals and its diagnostics."""
+    commanded (held, for a sampled-data controller) and what an actuator made of it, the
+    controller's own signals and its diagnostics."""
     true = plant.true_measurement(x)
     return {
         "output": plant.logged_outputs(x),
         "reference": reference.logged(ref),
         "tracking": controller.tracking_signals(true, ref),
         "input": {plant.input_name: u},
+        "actuator": plant.logged_inputs(t, x, u),
         "controller": own,
         "diagnostic": controller.diagnostics(plant, t, true, ref, z),
     }

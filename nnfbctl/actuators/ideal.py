@@ -1,0 +1,18 @@
+"""``actuator=none``: the plant receives the command as it is."""
+
+from nnfbctl.protocols import Actuator
+from nnfbctl.pytree import component
+from nnfbctl.registry import factory
+
+
+@component
+class Ideal(Actuator):
+    ideal = True
+
+    @factory("actuator")
+    @classmethod
+    def create(cls):
+        return cls()
+
+    def apply(self, t, v, s):
+        return v, s
