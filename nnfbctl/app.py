@@ -10,7 +10,7 @@ from hydra.core.plugins import Plugins
 from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
-from nnfbctl import interrupts
+from nnfbctl import interrupts, run_folder
 from nnfbctl.config import compose_once, guard
 from nnfbctl.config.schema import register
 from nnfbctl.errors_cli import one_line, run_and_report
@@ -23,6 +23,7 @@ from nnfbctl.sweep.summary import listing_members
 register()
 guard.install()
 compose_once.install()
+run_folder.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 Plugins.instantiate_launcher = listing_members(Plugins.instantiate_launcher)
 Plugins.instantiate_sweeper = limit_sweep_size(Plugins.instantiate_sweeper)

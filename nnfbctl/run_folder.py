@@ -1,5 +1,10 @@
 """The folder a run writes into: locked while the run uses it (two runs in one folder would mix
-their files), and put back as the run found it when the run is refused or fails."""
+their files), and put back as the run found it when the run is refused or fails.
+
+nnfb writes no file through a symbolic link: a run or sweep folder that is a link or holds one
+is refused before anything is written (the folders above it may be links: ``outputs`` on another
+disk), the lock file is opened without following a link, and Hydra's own files (``.hydra/*.yaml``)
+are written under a temporary name and renamed into place, as nnfb's are."""
 
 import atexit
 import fcntl
@@ -8,9 +13,11 @@ from pathlib import Path
 
 from hydra.experimental.callback import Callback
 
+from nnfbctl.config.hydra_settings import check_folder_text
 from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import exits_on_error
 from nnfbctl.paths import display_path
+from nnfbctl.record.atomic import WriteError, open_no_link, write_file
 
 LOCK = ".nnfb.lock"
 HYDRA_FILES = ("config.yaml", "hydra.yaml", "overrides.yaml")  # what Hydra writes per job
@@ -30,7 +37,10 @@ class FolderLock:
     def acquire(self):
         self.folder.mkdir(parents=True, exist_ok=True)
         while self.fd is None:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fd = open_no_link(self.path, os.O_RDWR | os.O_CREAT)
+            except WriteError as ex:
+                raise ConfigError(self.key, f"{display_path(self.path)}: {ex.strerror}") from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -62,6 +72,39 @@ class FolderLock:
         self.fd = None
 
 
+def refuse_links(folder, key):
+    """Refuse ``folder`` if it is a symbolic link or holds one anywhere below it."""
+    folder = Path(folder)
+    links = [folder] if folder.is_symlink() else []
+    if not links and folder.is_dir():
+        for parent, dirs, files in os.walk(folder):
+            links += [Path(parent, name) for name in (*dirs, *files)
+                      if Path(parent, name).is_symlink()]
+            if links:
+                break
+    if links:
+        shown = display_path(links[0].parent) / links[0].name  # the link, not its target
+        raise ConfigError(key, f"{shown} is a symbolic link; nnfb writes no "
+                          "file through a link (remove it, or choose another folder)")
+
+
+def save_config(cfg, filename, output_dir):
+    """Hydra's ``_save_config``, written as nnfb writes its files (see the module's
+    docstring)."""
+    from omegaconf import OmegaConf
+
+    output_dir = Path(output_dir)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    write_file(output_dir / filename, OmegaConf.to_yaml(cfg))
+
+
+def install():
+    """Hydra's job files written by :func:`save_config` (idempotent)."""
+    import hydra.core.utils
+
+    hydra.core.utils._save_config = save_config
+
+
 def _missing_dirs(path):
     """``path`` and those of its parents that do not exist, deepest first."""
     missing = []
@@ -77,6 +120,8 @@ class ClaimedFolder:
 
     def __init__(self, config):
         self.folder = Path(str(config.hydra.run.dir))
+        check_folder_text("hydra.run.dir", str(self.folder))
+        refuse_links(self.folder, "hydra.run.dir")
         hydra_dir = self.folder / str(config.hydra.output_subdir or "")
         self.new_dirs = _missing_dirs(hydra_dir)
         files = [self.folder / f"{config.hydra.job.name}.log"]
@@ -94,7 +139,7 @@ class ClaimedFolder:
             if content is None:
                 path.unlink(missing_ok=True)
             else:
-                path.write_bytes(content)
+                write_file(path, content)
         for folder in self.new_dirs:
             try:
                 folder.rmdir()
@@ -110,6 +155,8 @@ class ClaimedSweepFolder:
         self.folder = Path(str(folder))
         self.new_dirs = _missing_dirs(self.folder)
         self.files = [self.folder / name for name in files]
+        check_folder_text("hydra.sweep.dir", str(self.folder))
+        refuse_links(self.folder, "hydra.sweep.dir")
         self.lock = FolderLock(self.folder, "hydra.sweep.dir").acquire()
 
     def undo(self):

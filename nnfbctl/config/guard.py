@@ -14,7 +14,9 @@ tab completion and ``nnfb tune``):
   and streams only ``ext://sys.stdout`` and ``ext://sys.stderr``;
 * ``hydra.job.env_set`` and the sweeper's ``custom_search_space`` are refused, and the Ray
   launcher's ``ray.init`` takes a fixed set of keys (no ``runtime_env``, whose hooks run code);
-* every config-group choice is a plain option name (no ``../`` out of the config search path).
+* every config-group choice is a plain option name (no ``../`` out of the config search path);
+* which of Hydra's settings a config file and the command line may change at all (logging
+  destinations, callbacks, folders, search path) is :mod:`nnfbctl.config.hydra_settings`.
 
 The job's own ``_target_`` keys are checked against the component registry by
 :mod:`nnfbctl.config.build`.
@@ -26,6 +28,7 @@ import re
 
 from omegaconf import DictConfig, ListConfig
 
+from nnfbctl.config import hydra_settings
 from nnfbctl.errors import ConfigError
 
 OPTION_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
@@ -167,6 +170,20 @@ def check_composed(cfg):
     runtime = hydra.get("runtime") or {}
     check_choices(dict(runtime.get("choices") or {}))
     check_hydra_node(hydra)
+    hydra_settings.check_composed(hydra)
+
+
+def check_override_lines(overrides):
+    """The command line's overrides of Hydra's settings, before anything is composed (a
+    ``pkg://`` search path imports its module while the config is composed)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(list(overrides or ()))
+    except HydraException:  # malformed: Hydra's own parse reports it
+        return
+    hydra_settings.check_overrides(parsed)
 
 
 def install():
@@ -176,11 +193,19 @@ def install():
     load = ConfigLoaderImpl.load_configuration
     if getattr(load, "nnfb_checked", False):
         return
+    load_single = ConfigLoaderImpl._load_single_config
 
-    def load_configuration(self, *args, **kwargs):
-        cfg = load(self, *args, **kwargs)
+    def load_configuration(self, config_name, overrides, *args, **kwargs):
+        check_override_lines(overrides)
+        cfg = load(self, config_name, overrides, *args, **kwargs)
         check_composed(cfg)
         return cfg
 
+    def load_single_config(self, default, repo):
+        result = load_single(self, default, repo)
+        hydra_settings.check_loaded(default, result)
+        return result
+
     load_configuration.nnfb_checked = True
     ConfigLoaderImpl.load_configuration = load_configuration
+    ConfigLoaderImpl._load_single_config = load_single_config

@@ -11,7 +11,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
-from nnfbctl import interrupts
+from nnfbctl import interrupts, run_folder
 from nnfbctl.config import guard
 from nnfbctl.config.build import build_component, check_finite, check_targets, job_config
 from nnfbctl.config.schema import register
@@ -24,6 +24,7 @@ from nnfbctl.record.versions import versions
 
 register()
 guard.install()
+run_folder.install()
 log = logging.getLogger("nnfb")
 DESIGN_GROUPS = ("plant", "method")
 EXIT_STATUS = {"failed": lambda: 1, "interrupted": interrupts.exit_status}

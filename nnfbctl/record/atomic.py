@@ -2,7 +2,9 @@
 into place: a file under its final name is complete. Several files of a run are renamed together
 (:class:`FileSet`), so a run's folder holds all of its files or none of them."""
 
+import errno
 import os
+import stat
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -66,6 +68,37 @@ class FileSet:
         self.staged = []
 
 
+def create_new(path):
+    """Create ``path`` as a new, empty regular file of this process: whatever stood under that
+    name before (a file left by a killed run, a planted symbolic link) is removed, not written
+    through."""
+    path.unlink(missing_ok=True)
+    os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644))
+
+
+def open_no_link(path, flags, mode=0o644):
+    """``os.open`` that refuses a symbolic link or a file that is not a regular file (a FIFO
+    would block) under ``path``: a :class:`WriteError` naming it."""
+    try:
+        fd = os.open(path, flags | os.O_NOFOLLOW | os.O_NONBLOCK, mode)
+    except OSError as ex:
+        if ex.errno == errno.ELOOP:
+            raise WriteError(ex.errno, "it is a symbolic link; nnfb writes no file through a "
+                             "link", str(path)) from None
+        raise
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise WriteError(errno.EINVAL, "it is not a regular file", str(path))
+    os.set_blocking(fd, True)
+    return fd
+
+
+def write_file(path, text, verify=None):
+    """``path`` written with ``text`` under a temporary name and renamed into place."""
+    with atomic_path(path, verify) as tmp:
+        (tmp.write_bytes if isinstance(text, bytes) else tmp.write_text)(text)
+
+
 @contextmanager
 def atomic_path(path, verify=None, files=None):
     """Yield a temporary path beside ``path`` to write. When the block ends, ``verify(tmp)``
@@ -78,9 +111,10 @@ def atomic_path(path, verify=None, files=None):
             yield tmp
         return
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}{path.suffix}")  # a writer may go by it
     try:
         try:
+            create_new(tmp)
             yield tmp
         except OSError as ex:
             raise _write_error(path, ex) from ex

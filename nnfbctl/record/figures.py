@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.record.atomic import atomic_path
 from nnfbctl.results import split_override
 
 SI_UNITS = {"position": "rad", "velocity": "rad/s", "input": "N·m", "length": "m"}
@@ -304,7 +305,8 @@ def save(fig, out, dpi=110):
     out = check_output(out)
     _make_folder(out)
     try:
-        fig.savefig(out, dpi=dpi)
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=dpi)
     except OSError as err:
         raise ConfigError("-o", f"cannot write {out}: {err.strerror or err}") from None
     finally:
@@ -430,10 +432,12 @@ def animate(frame, out, fps=20, speed=1.0, dpi=80):
     _freeze_background(fig, dpi, (arm, wanted, trace, clock))
     _make_folder(out)
     try:
-        with writer.saving(fig, out, dpi):
+        with atomic_path(out) as tmp, writer.saving(fig, tmp, dpi):
             for k in range(len(shown)):
                 draw(k)
                 writer.grab_frame()
+    except OSError as err:
+        raise ConfigError("-o", f"cannot write {out}: {err.strerror or err}") from None
     finally:
         plt.close(fig)
     return out, len(shown)

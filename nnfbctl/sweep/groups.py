@@ -21,6 +21,7 @@ from hydra.core.utils import filter_overrides
 
 from nnfbctl import interrupts
 from nnfbctl.errors_cli import one_line
+from nnfbctl.record.atomic import write_file
 from nnfbctl.record.metrics import write_metrics
 from nnfbctl.sweep.members import Phase, ResolvedBase, build_member
 from nnfbctl.sweep.overrides import overrides_text
@@ -119,10 +120,10 @@ def _write_member(m):
 
     hydra_dir = m.out_dir / ".hydra"
     hydra_dir.mkdir(parents=True, exist_ok=True)
-    (hydra_dir / "config.yaml").write_text(m.config_yaml)
-    (hydra_dir / "overrides.yaml").write_text(overrides_text(m.overrides))
+    write_file(hydra_dir / "config.yaml", m.config_yaml)
+    write_file(hydra_dir / "overrides.yaml", overrides_text(m.overrides))
     if m.hydra_yaml is not None:
-        (hydra_dir / "hydra.yaml").write_text(m.hydra_yaml)
+        write_file(hydra_dir / "hydra.yaml", m.hydra_yaml)
     if m.phase is Phase.FAILED:
         write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
         return _failed(m)

@@ -19,6 +19,7 @@ from hydra.experimental.callback import Callback
 
 from nnfbctl import interrupts
 from nnfbctl.errors_cli import exits_on_error, full_error_wanted, one_line
+from nnfbctl.record.atomic import open_no_link, write_file
 from nnfbctl.run_folder import claim_sweep
 
 log = logging.getLogger("nnfb")
@@ -57,13 +58,13 @@ def start_sweep(sweep_dir):
     """Make ``sweep_dir`` the new sweep's: an empty member list, no summary of an earlier one."""
     sweep_dir = Path(sweep_dir)
     (sweep_dir / SUMMARY).unlink(missing_ok=True)
-    (sweep_dir / MEMBER_LIST).write_text("")
+    write_file(sweep_dir / MEMBER_LIST, "")
 
 
 def list_members(sweep_dir, folders):
     """Add ``folders`` to the member list of ``sweep_dir``."""
     sweep_dir = Path(sweep_dir).resolve()
-    with open(sweep_dir / MEMBER_LIST, "a") as out:
+    with open(open_no_link(sweep_dir / MEMBER_LIST, os.O_WRONLY | os.O_APPEND), "a") as out:
         out.writelines(f"{os.path.relpath(Path(f).resolve(), sweep_dir)}\n" for f in folders)
 
 
