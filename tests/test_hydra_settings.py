@@ -231,11 +231,10 @@ def test_files_are_renamed_over_a_link_not_written_through_it(tmp_path):
 
 
 def test_hydra_job_files_are_written_as_nnfb_writes(tmp_path):
+    import hydra.core.utils
     from omegaconf import OmegaConf
 
     from nnfbctl.run_folder import install, save_config
-
-    import hydra.core.utils
 
     install()
     assert hydra.core.utils._save_config is save_config
