@@ -19,6 +19,11 @@ time (also per simulated second) and against ``solve_ivp`` as for W1, and the co
 a 256-member batched simulation in one process (Kv = 10 ... 40, chunks of 64 as the batched
 launcher's default), first (compiling) and warm. ``--only-w3`` runs W3 alone.
 
+Compile: the compile seconds of W1 and W3 (above) beside those of ``anfis`` on the two-link arm
+(10 s) and of the gradient of W1's final RMS error with respect to Kv through a 2-second run (its
+compilation alone); the cold ``nnfb run`` beside the bare interpreter importing what it imports
+(``python -c "import jax, hydra, pyarrow, rerun"``), and ``nnfb list`` (no JAX).
+
 Designs: the time of one ``nnfb design method=hji plant=rtac`` design and of one ``nnfb design
 method=pi_constrained plant=constrained_linear`` design (its regions of attraction included) with
 the default settings, in this process (their value equations compile once per design).
@@ -34,7 +39,8 @@ import time
 from pathlib import Path
 
 TARGET_WARM = 0.05
-TARGET_COLD = 3.0
+TARGET_COLD = 1.5
+TARGET_COMPILE = {"W1": 0.5, "W3": 2.0, "anfis": 2.0}  # issue targets on this 2-core machine
 TARGET_W2_SECONDS = 16.0
 TARGET_W2_GB = 4.0
 W3_LINKS = 6
@@ -133,6 +139,69 @@ def report_single(result):
     line("ratio warm / solve_ivp", result["warm"] / result["solve_ivp"], unit="x")
 
 
+def compile_seconds(overrides, t_final=10.0):
+    """Compile seconds of the run that ``overrides`` compose (this process has no cache)."""
+    from nnfbctl import simulate
+    from nnfbctl.config.build import build
+    from nnfbctl.config.compose import compose
+
+    setup = build(compose(overrides))
+    return simulate(setup.plant, setup.controller, setup.reference, t_final=t_final,
+                    dt=1e-3).compile_seconds
+
+
+def gradient_compile_seconds(t_final=2.0):
+    """Seconds to compile the gradient of W1's final RMS error through a run of ``t_final``
+    seconds with respect to a scale of every number of the controller (the conformance test's
+    gradient)."""
+    import jax
+    import jax.numpy as jnp
+
+    from nnfbctl.engine.simulate import logged_signals
+
+    plant, controller, reference = w1_components()
+
+    def final_rms(scale):
+        scaled = jax.tree_util.tree_map(
+            lambda a: a * scale if jnp.issubdtype(jnp.asarray(a).dtype, jnp.floating) else a,
+            controller)
+        _, _, sums = logged_signals((plant, scaled, reference), t_final=t_final, dt=1e-3,
+                                    final_window=t_final / 2)
+        return jnp.sqrt(jnp.sum(sums["e2_final"]) / sums["count_final"])
+
+    start = time.perf_counter()
+    jax.jit(jax.grad(final_rms)).lower(1.0).compile()
+    return time.perf_counter() - start
+
+
+def bench_imports(repeats):
+    """Median seconds of the bare interpreter importing what a run imports, and of ``nnfb
+    list`` (which must not import JAX)."""
+    exe = Path(sys.executable).with_name("nnfb")
+    bare, listing = [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import jax, hydra, pyarrow, rerun"], check=True)
+        bare.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        subprocess.run([str(exe), "list"], check=True, capture_output=True)
+        listing.append(time.perf_counter() - start)
+    return statistics.median(bare), statistics.median(listing)
+
+
+def bench_compile(w1, w3, cold):
+    print("Compile: this process has no persistent cache")
+    line("W1 compile", w1["compile"], target=TARGET_COMPILE["W1"])
+    line("W3 compile", w3["compile"], target=TARGET_COMPILE["W3"])
+    line("anfis on twolink (10 s) compile", compile_seconds(["controller=anfis"]),
+         target=TARGET_COMPILE["anfis"])
+    line("gradient through a 2 s W1 run, compile", gradient_compile_seconds())
+    bare, listing = bench_imports(3)
+    line("bare python -c 'import jax, hydra, pyarrow, rerun'", bare)
+    line("cold nnfb run (warm cache) minus that", cold["cold"] - bare, target=0.7)
+    line("nnfb list (no JAX)", listing, target=0.5)
+
+
 def bench_cold(repeats):
     exe = Path(sys.executable).with_name("nnfb")
     times = []
@@ -228,7 +297,9 @@ def main(argv=None):
         line("cold end-to-end nnfb run, warm cache (median)", cold["cold"], target=TARGET_COLD)
     if not (args.skip_w2 or args.only_w3):
         bench_w2(args.members, args.subset)
-    bench_w3(args.repeats)
+    w3 = bench_w3(args.repeats)
+    if not args.only_w3:
+        bench_compile(w1, w3, cold)
     if not args.only_w3:
         print("Designs: nnfb design, default settings, in process")
         line("hji on rtac (001 Algorithm 1), one design", bench_design("hji", "rtac"))
@@ -247,6 +318,7 @@ def bench_w3(repeats):
          batch["first"])
     line(f"batched, {W3_MEMBERS} members, warm, per member", batch["warm"])
     line("ratio single warm / batched warm per member", w3["warm"] / batch["warm"], unit="x")
+    return w3
 
 
 def bench_w2(members, subset):

@@ -28,6 +28,41 @@ def nnfb(*args, cwd, env=None, timeout=300):
                           text=True, timeout=timeout)
 
 
+def nnfb_here(*args, cwd):
+    """``nnfb ARGS`` in this process, through the command line's own code (the same parsing,
+    composition, checks, one-line report and exit status), for refusals and messages where the
+    process itself is not what is tested: a CompletedProcess as :func:`nnfb` returns. The
+    working folder, ``sys.argv`` and the loggers' handlers are put back afterwards."""
+    import contextlib
+    import io
+    import logging
+
+    from nnfbctl.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    saved = os.getcwd(), sys.argv, {name: (logger.handlers[:], logger.level) for name, logger in
+                                    [("", logging.getLogger()), ("nnfb", logging.getLogger("nnfb"))]}
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(args))
+            except SystemExit as ex:
+                code = ex.code if isinstance(ex.code, int) else int(ex.code is not None)
+    finally:
+        os.chdir(saved[0])
+        sys.argv = saved[1]
+        for name, (handlers, level) in saved[2].items():
+            logger = logging.getLogger(name or None)
+            for handler in logger.handlers[:]:
+                if handler not in handlers:
+                    logger.removeHandler(handler)
+                    handler.close()
+            logger.handlers[:] = handlers
+            logger.setLevel(level)
+    return subprocess.CompletedProcess(["nnfb", *args], code, out.getvalue(), err.getvalue())
+
+
 def viewer_env(tmp_path):
     """The environment of a viewer process: no display, and Rerun's analytics off (its config in
     a folder of the test's), so the viewer contacts no host."""
