@@ -156,7 +156,7 @@ def cmd_list(argv):
 
 def cmd_ls(argv):
     from nnfbctl.results import load_runs, text_table
-    from nnfbctl.runs import find_entries, read_metrics
+    from nnfbctl.runs import find_entries
 
     parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs and sweeps, newest "
                                      "first (a sweep is one row: nnfb summary SWEEP lists it)")
@@ -169,10 +169,12 @@ def cmd_ls(argv):
     frame = load_runs([folder for folder, _ in entries])
     for i, (_, members) in enumerate(entries):
         if members is not None:  # a sweep: one row, with its members' choices
-            metrics = [read_metrics(member) for member in members]
+            metrics = [_metrics_or_unreadable(member) for member in members]
+            unreadable = sum(m.get("status") == "unreadable" for m in metrics)
             frame.loc[i, ["plant", "controller", "status"]] = [
                 _distinct(metrics, "plant"), _distinct(metrics, "controller"),
-                f"sweep of {len(members)}"]
+                f"sweep of {len(members)}" + (f" ({unreadable} unreadable)" if unreadable
+                                              else "")]
     print(text_table(frame.reindex(columns=LS_COLUMNS), LS_COLUMNS))
     return 0
 
@@ -180,9 +182,23 @@ def cmd_ls(argv):
 LS_COLUMNS = ["folder", "plant", "controller", "status", "rms_e", "rms_e_final"]
 
 
+def _metrics_or_unreadable(run):
+    from nnfbctl.record.read import UnreadableFile
+    from nnfbctl.runs import read_metrics
+
+    try:
+        return read_metrics(run)
+    except UnreadableFile:
+        return {"status": "unreadable"}
+
+
 def _distinct(metrics, group):
     """The members' choices of a config group, e.g. ``nn`` or ``pd,nn``."""
-    return ",".join(dict.fromkeys(m.get("choices", {}).get(group, "?") for m in metrics))
+    def choice(m):
+        choices = m.get("choices")
+        return choices.get(group, "?") if isinstance(choices, dict) else "?"
+
+    return ",".join(dict.fromkeys(choice(m) for m in metrics))
 
 
 def cmd_show(argv):
@@ -196,18 +212,21 @@ def cmd_show(argv):
         run = resolve_run(args.run, needs="metrics.json")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
+    from nnfbctl.results import read_override_list
+
+    try:
+        overrides, metrics = read_override_list(run), read_metrics(run)
+    except ConfigError as err:
+        return _fail(str(err))
     print(f"run: {run}")
-    overrides = run / ".hydra" / "overrides.yaml"
-    if overrides.exists():
-        items = [line[2:].strip() for line in overrides.read_text().splitlines()
-                 if line.startswith("- ")]
-        print("overrides:", " ".join(items) or "(none)")
+    if (run / ".hydra" / "overrides.yaml").exists():
+        print("overrides:", " ".join(overrides) or "(none)")
     config = run / ".hydra" / "config.yaml"
     if config.exists():
         print("config:")
-        print("  " + config.read_text().rstrip().replace("\n", "\n  "))
+        print("  " + config.read_text(errors="replace").rstrip().replace("\n", "\n  "))
     print("metrics:")
-    print("  " + json.dumps(read_metrics(run), indent=2).replace("\n", "\n  "))
+    print("  " + json.dumps(metrics, indent=2).replace("\n", "\n  "))
     return 0
 
 
@@ -406,7 +425,12 @@ def dispatch(argv=None):
                 "tune": cmd_tune, "reproduce": cmd_reproduce}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
-    return commands[command](rest)
+    from nnfbctl.errors import ConfigError
+
+    try:
+        return commands[command](rest)
+    except ConfigError as err:  # a file a reader could not read (nnfbctl.record.read), ...
+        return _fail(str(err))
 
 
 if __name__ == "__main__":

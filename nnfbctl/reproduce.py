@@ -78,6 +78,20 @@ def _difference(key, old, new):
     return f"{key} {abs(old - new):.3g}" if numbers else f"{key} {old} -> {new}"
 
 
+def check_readable(run):
+    """Refuse ``run`` before anything is simulated if a file to compare against cannot be read
+    (a corrupt old series would otherwise fail after the new run was written)."""
+    from nnfbctl.record.read import read_parquet
+    from nnfbctl.runs import read_metrics
+
+    read_metrics(run)
+    if (run / SERIES).exists():
+        read_parquet(run / SERIES)
+    config = run / ".hydra" / "config.yaml"
+    if config.is_symlink() or not config.is_file():
+        raise ConfigError("RUN", f"{run}/.hydra/config.yaml is not a regular file")
+
+
 def batched_member(run):
     """Whether ``run`` is a member of a sweep by the batched launcher: simulated vectorized with
     other members, which a single run reproduces to round-off only."""
@@ -126,6 +140,7 @@ def main(argv):
     run = resolve_run(args.run, needs=".hydra/config.yaml")
     if not (run / ".hydra" / "config.yaml").exists():
         raise ConfigError("RUN", f"{run} has no saved config (.hydra/config.yaml)")
+    check_readable(run)
     out_dir = Path(args.output) if args.output else timestamped_folder()
     if out_dir.exists() and any(out_dir.iterdir()):
         raise ConfigError("--output", f"{out_dir} exists and is not empty")

@@ -13,13 +13,13 @@ and ``nnfb plot``.
 pandas is imported inside the functions, so that ``import nnfbctl`` does not pay for it.
 """
 
-import json
 import math
 from pathlib import Path
 
 from nnfbctl.errors import ConfigError
 
 TIMESERIES = "timeseries.parquet"
+UNREADABLE = "unreadable"  # the status of a folder whose files cannot be read
 
 
 def _yaml_load(text):
@@ -30,8 +30,9 @@ def _yaml_load(text):
 
 def read_override_list(run):
     """The run's command-line overrides as written (``["gains.Kv=30", ...]``)."""
-    path = Path(run) / ".hydra" / "overrides.yaml"
-    return [str(item) for item in _yaml_load(path.read_text()) or []] if path.exists() else []
+    from nnfbctl.record.read import read_yaml_list
+
+    return read_yaml_list(Path(run) / ".hydra" / "overrides.yaml")
 
 
 def split_override(item):
@@ -43,11 +44,17 @@ def split_override(item):
 def _hydra_config(run):
     """``.hydra/config.yaml`` with its interpolations (``${sim.seed}``) resolved."""
     from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    from nnfbctl.record.read import UnreadableFile
 
     path = Path(run) / ".hydra" / "config.yaml"
     if not path.exists():
         return {}
-    return OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    try:
+        return OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    except (OmegaConfBaseException, ValueError, OSError) as ex:
+        raise UnreadableFile(path, str(ex).strip().splitlines()[0]) from None
 
 
 def load_run(run):
@@ -56,24 +63,31 @@ def load_run(run):
     (``metrics.json``), ``status``, ``overrides`` (as given on the command line), ``versions``,
     ``roles`` (each signal's role: output, reference, tracking, input, controller, diagnostic),
     ``folder``."""
-    import pyarrow.parquet as pq
+    from nnfbctl.record.read import UnreadableFile, json_field, read_parquet
 
     run = Path(run)
     path = run / TIMESERIES
     if not path.exists():
         raise ConfigError("RUN", f"{run} has no {TIMESERIES} (was 'parquet' in record.sinks?)")
-    table = pq.read_table(path)
+    table = read_parquet(path)
+    if "t" not in table.column_names:
+        raise UnreadableFile(path, "no column t")
     meta = table.schema.metadata or {}
     frame = table.to_pandas().set_index("t")
     metrics = _read_json(run / "metrics.json")
-    config = meta.get(b"nnfb.config")
+    try:
+        config = meta.get(b"nnfb.config")
+        config = _yaml_load(config.decode()) if config else _hydra_config(run)
+        status = metrics.get("status") or meta.get(b"nnfb.status", b"").decode() or None
+    except (ValueError, UnicodeDecodeError) as ex:  # yaml's errors are ValueErrors too
+        raise UnreadableFile(path, f"its metadata cannot be read ({type(ex).__name__})") from None
     frame.attrs.update(
-        config=_yaml_load(config.decode()) if config else _hydra_config(run),
+        config=config if isinstance(config, dict) else {},
         metrics=metrics,
-        status=metrics.get("status") or meta.get(b"nnfb.status", b"").decode() or None,
+        status=status,
         overrides=read_override_list(run),
-        versions=json.loads(meta.get(b"nnfb.versions", b"{}")),
-        roles=json.loads(meta.get(b"nnfb.roles", b"{}")),
+        versions=json_field(path, meta.get(b"nnfb.versions"), {}),
+        roles=json_field(path, meta.get(b"nnfb.roles"), {}),
         folder=str(run),
     )
     return frame
@@ -85,13 +99,12 @@ def load_sweep(sweep):
     as typed columns, its metrics, ``status``, ``error`` (failed members) and ``folder`` (the
     member's folder under ``sweep`` as given). ``attrs``: ``sweep``, ``overrides`` (the
     overridden keys) and ``swept`` (those whose value differs between members)."""
-    import pyarrow.parquet as pq
-
+    from nnfbctl.record.read import read_parquet
     from nnfbctl.sweep.summary import SUMMARY, collect, members, to_table
 
     sweep = Path(sweep)
     path = sweep / SUMMARY
-    frame = (pq.read_table(path) if path.exists() else to_table(collect(members(sweep))))
+    frame = (read_parquet(path) if path.exists() else to_table(collect(members(sweep))))
     frame = frame.to_pandas()
     frame.index.name = "member"
     overrides = []
@@ -111,10 +124,16 @@ def load_runs(runs):
     config choices) and the run's metrics; ``status`` is ``no metrics`` where there are none."""
     import pandas as pd
 
+    from nnfbctl.record.read import UnreadableFile
+
     rows = []
     for run in runs:
-        metrics = _read_json(Path(run) / "metrics.json")
+        try:
+            metrics = _read_json(Path(run) / "metrics.json")
+        except UnreadableFile:
+            metrics = {"status": UNREADABLE}
         choices = metrics.pop("choices", {}) or {}
+        choices = choices if isinstance(choices, dict) else {}
         rows.append({"folder": str(run), "plant": choices.get("plant"),
                      "controller": choices.get("controller"),
                      **metrics, "status": metrics.get("status", "no metrics")})
@@ -122,7 +141,9 @@ def load_runs(runs):
 
 
 def _read_json(path):
-    return json.loads(path.read_text()) if path.exists() else {}
+    from nnfbctl.record.read import read_json_object
+
+    return read_json_object(path)
 
 
 def format_value(value):

@@ -4,7 +4,6 @@ A run folder holds Hydra's ``.hydra``; a sweep folder holds Hydra's ``multirun.y
 ``summary.parquet``) and its members' run folders.
 """
 
-import json
 from pathlib import Path
 
 from nnfbctl.errors import ConfigError
@@ -104,7 +103,8 @@ def recording_id(folder):
 
 
 def read_metrics(run):
-    path = Path(run) / "metrics.json"
-    if not path.exists():
-        return {}
-    return json.loads(path.read_text())
+    """``metrics.json`` of ``run`` (``{}`` if it has none); a file that is not a JSON object is
+    refused naming it (:class:`~nnfbctl.record.read.UnreadableFile`)."""
+    from nnfbctl.record.read import read_json_object
+
+    return read_json_object(Path(run) / "metrics.json")

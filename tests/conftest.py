@@ -92,3 +92,13 @@ def experiment_file():
     yield write
     for path in written:
         path.unlink()
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test marked ``full`` (``make test-full`` only) says why it is not in ``make
+    test``: ``@pytest.mark.full("reason")``, where the reason names the test of ``make test``
+    that checks the same thing more cheaply, or why nothing can."""
+    for item in items:
+        for mark in item.iter_markers("full"):
+            if not (mark.args and isinstance(mark.args[0], str) and mark.args[0].strip()):
+                raise pytest.UsageError(f"{item.nodeid}: pytest.mark.full needs its reason")

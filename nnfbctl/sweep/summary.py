@@ -20,6 +20,7 @@ from hydra.experimental.callback import Callback
 from nnfbctl import interrupts
 from nnfbctl.errors_cli import exits_on_error, full_error_wanted, one_line
 from nnfbctl.record.atomic import open_no_link, write_file
+from nnfbctl.record.read import UnreadableFile, read_json_object, read_yaml_list
 from nnfbctl.run_folder import claim_sweep
 
 log = logging.getLogger("nnfb")
@@ -36,13 +37,13 @@ def _flatten(prefix, value, out):
 
 
 def read_overrides(member):
-    path = member / ".hydra" / "overrides.yaml"
-    if not path.exists():
-        return {}
     out = {}
-    for item in yaml.safe_load(path.read_text()) or []:
-        key, _, value = str(item).partition("=")
-        out[key.lstrip("+~")] = yaml.safe_load(value) if value else None
+    for item in read_yaml_list(member / ".hydra" / "overrides.yaml"):
+        key, _, value = item.partition("=")
+        try:
+            out[key.lstrip("+~")] = yaml.safe_load(value) if value else None
+        except yaml.YAMLError:
+            out[key.lstrip("+~")] = value
     return out
 
 
@@ -103,12 +104,15 @@ def members(sweep_dir):
 
 def collect(folders):
     """Rows of the sweep, one dict per member folder (a member without metrics is
-    ``failed``)."""
+    ``failed``, one whose files cannot be read ``unreadable``, with the reason as its
+    ``error``)."""
     rows = []
     for member in folders:
-        row = dict(read_overrides(member))
-        metrics_path = member / "metrics.json"
-        metrics = json.loads(metrics_path.read_text()) if metrics_path.exists() else {}
+        try:
+            row = dict(read_overrides(member))
+            metrics = read_json_object(member / "metrics.json")
+        except UnreadableFile as ex:
+            row, metrics = {}, {"status": "unreadable", "error": str(ex)}
         metrics.pop("choices", None)
         flat = {}
         _flatten("", metrics, flat)
