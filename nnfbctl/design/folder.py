@@ -102,7 +102,14 @@ def read_design(folder, key="controller.design"):
     if not path.is_file():
         raise ConfigError(key, f"{display_path(folder)} holds no design.json (a folder that "
                           "nnfb design wrote)")
-    document = json.loads(path.read_text())
+    from nnfbctl.record.read import read_json_object
+
+    document = read_json_object(path)
+    plant = document.get("config", {}).get("plant") if isinstance(document.get("config"),
+                                                                   dict) else None
+    if not isinstance(plant, dict) or not isinstance(document.get("plant"), str):
+        raise ConfigError(str(display_path(path)), "config.plant and plant: missing; not a "
+                          "design.json that nnfb design wrote", absolute=True)
     if document.get("status") == "failed":
         raise ConfigError(key, f"the design in {display_path(folder)} failed "
                           f"({document.get('error')}); nothing to run")

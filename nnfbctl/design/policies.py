@@ -145,10 +145,82 @@ class TimeProgram(Policy):
 POLICIES = {cls.law: cls for cls in (StateFeedback, OutputFeedback, ValueGradient, TimeProgram)}
 
 
-def policy_from_json(spec):
-    """The policy ``spec`` (from :meth:`Policy.to_json`) describes."""
+# the shape of each number of a law, in the plant's states n, inputs m, measured outputs p and
+# the length N of the law's own list (a basis, a time grid); None: may be absent
+SHAPES = {
+    "state_feedback": {"K": ("m", "n"), "P": ("n", "n")},
+    "output_feedback": {"K": ("m", "p")},
+    "value_gradient": {"weights": ("N",), "R": ("m", "m"), "u_max": None},
+    "time_program": {"t": ("N",), "u": ("N", "m")},
+}
+
+
+def policy_from_json(spec, dims=None, where="design.json"):
+    """The policy ``spec`` (from :meth:`Policy.to_json`) describes, checked field by field
+    (a file that is not nnfb's is refused naming ``where`` and the field): the law is one of
+    :data:`POLICIES` with exactly its fields, every number finite, and, with ``dims``
+    (``{"n": states, "m": inputs, "p": measured outputs}`` of the plant), every array of the
+    law's shape."""
+    from nnfbctl.errors import ConfigError
+
+    def refuse(field, message):
+        return ConfigError(where, f"controller.{field}: {message}", absolute=True)
+
+    if not isinstance(spec, dict) or spec.get("law") not in POLICIES:
+        law = spec.get("law") if isinstance(spec, dict) else spec
+        raise refuse("law", f"{law!r} is not a law nnfb designs; allowed: "
+                     f"{', '.join(POLICIES)}")
     spec = dict(spec)
-    cls = POLICIES[spec.pop("law")]
-    if cls is ValueGradient:
-        return ValueGradient.create(PolynomialBasis.from_json(spec.pop("basis")), **spec)
-    return cls(**{k: jnp.asarray(v, float) for k, v in spec.items()})
+    law = spec.pop("law")
+    wanted = {**SHAPES[law], **({"basis": None} if law == "value_gradient" else {})}
+    unknown, missing = set(spec) - set(wanted), {k for k, s in wanted.items() if s} - set(spec)
+    if unknown or missing:
+        raise refuse(sorted(unknown or missing)[0], f"{'unknown' if unknown else 'missing'} "
+                     f"field of the {law} law; its fields: {', '.join(wanted)}")
+    sizes = dict(dims or {})
+    arrays = {}
+    if law == "value_gradient":
+        basis = _basis(spec.pop("basis"), sizes.get("n"), refuse)
+        sizes["N"] = len(basis.exponents)
+    for field, value in spec.items():
+        if value is None and SHAPES[law][field] is None:
+            arrays[field] = None
+            continue
+        try:
+            array = np.asarray(value, float)
+        except (TypeError, ValueError):
+            raise refuse(field, "must be numbers") from None
+        if not np.all(np.isfinite(array)):
+            raise refuse(field, "must be finite")
+        if np.any(np.abs(array) > MAX_MAGNITUDE):
+            raise refuse(field, f"has a value of magnitude {np.max(np.abs(array)):.3g}, beyond "
+                         f"any designed law's ({MAX_MAGNITUDE:g})")
+        shape = SHAPES[law][field]
+        if shape is not None:
+            sizes.setdefault("N", array.shape[0] if array.ndim else None)
+            expected = tuple(sizes.get(d) for d in shape)
+            if array.shape != expected and None not in expected:
+                raise refuse(field, f"has shape {array.shape}; the plant needs "
+                             f"{expected} ({' x '.join(shape)})")
+        arrays[field] = array
+    if law == "time_program" and not np.all(np.diff(arrays["t"]) > 0):
+        raise refuse("t", "must increase")
+    if law == "value_gradient":
+        return ValueGradient.create(basis, **arrays)
+    return POLICIES[law](**{k: jnp.asarray(v) for k, v in arrays.items()})
+
+
+MAX_DEGREE = 64
+MAX_MAGNITUDE = 1e15  # an input of 1e15 per unit state would overflow the first steps anyway
+
+
+def _basis(exponents, n, refuse):
+    ok = isinstance(exponents, list) and exponents and all(
+        isinstance(a, list) and all(isinstance(p, int) and 0 <= p <= MAX_DEGREE for p in a)
+        and len(a) == len(exponents[0]) for a in exponents)
+    if not ok:
+        raise refuse("basis", f"must be a list of exponent lists (integers 0 to {MAX_DEGREE}), "
+                     "one length")
+    if n is not None and len(exponents[0]) != n:
+        raise refuse("basis", f"has exponents of {len(exponents[0])} states; the plant has {n}")
+    return PolynomialBasis.from_json(exponents)

@@ -12,6 +12,7 @@ feedback laws the task is regulation to the origin, so the tracking error is ``e
 """
 
 from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 
@@ -25,6 +26,20 @@ from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 
 INITIAL_CONDITIONS = ("x0", "world")  # what a run may change of the design's plant
+
+
+def plant_dims(plant):
+    """``{"n": states, "m": inputs, "p": measured outputs y}`` of ``plant`` (no ``p`` without a
+    ``y``), from shapes alone."""
+    import jax
+
+    x0 = jax.eval_shape(plant.initial_state)
+    dims = {"n": int(np.prod(x0.shape)), "m": int(plant.n_inputs)}
+    meas = jax.eval_shape(lambda x: plant.measure(0.0, x), x0)
+    y = getattr(meas, "y", None)
+    if y is not None:
+        dims["p"] = int(np.prod(y.shape))
+    return dims
 
 
 def model_differences(designed, plant):
@@ -68,7 +83,8 @@ class Designed(Controller):
         if differing:
             raise ConfigError("design", f"{where} with other values of "
                               f"{', '.join(differing)}; run it on that plant")
-        policy = policy_from_json(document["controller"])
+        policy = policy_from_json(document["controller"], plant_dims(designed_plant),
+                                  where=str(display_path(Path(design) / "design.json")))
         if not policy.needs:
             return DesignedProgram(policy, designed_plant)
         kind = DesignedFromOutput if "y" in policy.needs else DesignedFromState
