@@ -40,8 +40,8 @@ def nnfb_here(*args, cwd):
     from nnfbctl.cli import main
 
     out, err = io.StringIO(), io.StringIO()
-    saved = os.getcwd(), sys.argv, {name: (logger.handlers[:], logger.level) for name, logger in
-                                    [("", logging.getLogger()), ("nnfb", logging.getLogger("nnfb"))]}
+    loggers = {"": logging.getLogger(), "nnfb": logging.getLogger("nnfb")}
+    saved = os.getcwd(), sys.argv, {n: (lg.handlers[:], lg.level) for n, lg in loggers.items()}
     os.chdir(cwd)
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
