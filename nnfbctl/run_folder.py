@@ -88,6 +88,15 @@ def refuse_links(folder, key):
                           "file through a link (remove it, or choose another folder)")
 
 
+def remove_stale_temporaries(folder):
+    """Remove the temporary files (``.NAME.tmp-PID...``) a killed run left in ``folder`` and its
+    ``.hydra``: the folder is locked by this run, so no other run is writing them."""
+    for place in (folder, folder / ".hydra"):
+        if place.is_dir():
+            for stale in place.glob(".*.tmp-*"):
+                stale.unlink(missing_ok=True)
+
+
 def save_config(cfg, filename, output_dir):
     """Hydra's ``_save_config``, written as nnfb writes its files (see the module's
     docstring)."""
@@ -129,6 +138,7 @@ class ClaimedFolder:
             files += [hydra_dir / name for name in HYDRA_FILES]
         self.saved = {path: path.read_bytes() if path.is_file() else None for path in files}
         self.lock = FolderLock(self.folder, "hydra.run.dir").acquire()
+        remove_stale_temporaries(self.folder)
 
     def undo(self):
         """Put the folder back as it was found: Hydra's files restored (or removed if the run

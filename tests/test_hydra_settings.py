@@ -255,3 +255,17 @@ def test_plot_replaces_a_figure_link_instead_of_writing_its_target(tmp_path):
     assert main(["plot", str(run)]) == 0
     assert target.read_text() == "keep\n"
     assert Path(run / "figure.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_killed_runs_temporary_files_are_removed_by_the_next_run(tmp_path):
+    from conftest import nnfb_here
+
+    run = tmp_path / "run"
+    (run / ".hydra").mkdir(parents=True)
+    stale = [run / ".timeseries.parquet.tmp-99999.parquet", run / ".hydra" / ".config.yaml.tmp-9"]
+    for path in stale:
+        path.write_bytes(b"x" * 1000)
+    result = nnfb_here("run", f"hydra.run.dir={run}", "sim.t_final=0.1", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert not any(path.exists() for path in stale)
+    assert (run / "timeseries.parquet").exists()
