@@ -86,3 +86,12 @@ def test_reproduce_checks_the_old_folder_before_running(good_run, tmp_path):
     result = nnfb_here("reproduce", str(run), "-o", "new", cwd=tmp_path)
     one_error_line(result, "bad/timeseries.parquet")
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("args", [("--speed", "1e-9"), ("--fps", "100000")])
+def test_an_animation_too_long_to_draw_is_refused_with_the_numbers(good_run, tmp_path, args):
+    result = nnfb_here("animate", str(good_run), "-o", str(tmp_path / "a.gif"), *args,
+                       cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert "frames; at most 6000" in result.stderr and result.stderr.count("\n") == 1
+    assert not (tmp_path / "a.gif").exists()

@@ -26,6 +26,7 @@ UNITS = {"twolink": SI_UNITS, "nlink": SI_UNITS, "flexjoint": SI_UNITS, "flexlin
          "rled": {**SI_UNITS, "input": "V"}}
 OVERLAY_LIMIT = 20
 ANIMATION_SUFFIXES = (".gif", ".mp4")
+MAX_FRAMES = 6000  # 5 minutes at 20 frames per second
 
 
 def pyplot():
@@ -327,6 +328,11 @@ def animation_frames(t, fps, speed):
     per second of animation."""
     if len(t) == 0:
         return np.zeros(0, int)
+    frames = t[-1] * fps / speed + 1
+    if not frames <= MAX_FRAMES:
+        raise ConfigError("--speed", f"{t[-1]:g} s at --speed {speed:g} and --fps {fps} make "
+                          f"{frames:.3g} frames; at most {MAX_FRAMES} (raise --speed or lower "
+                          "--fps)")
     times = np.arange(0.0, t[-1] + 1e-9, speed / fps)
     return np.minimum(np.searchsorted(t, times - 1e-9), len(t) - 1)
 
