@@ -86,9 +86,30 @@ def require_nonnegative(key, value):
         raise ConfigError(key, f"must be >= 0, got {show(value)}")
 
 
-def require_integer(key, value, minimum):
+def require_integer(key, value, minimum, maximum=None):
+    """An integer ``>= minimum`` (and ``<= maximum``: a size whose work or memory would exceed
+    the machine's, refused before it starts)."""
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise ConfigError(key, f"must be an integer >= {minimum}, got {show(value)}")
+        allowed = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
+        raise ConfigError(key, f"must be an integer {allowed}, got {show(value)}")
+    if maximum is not None and value > maximum:
+        raise ConfigError(key, f"must be an integer from {minimum} to {maximum}, got "
+                          f"{show(value)}")
+
+
+ROUND_OFF_TOLERANCE = 1e-14  # float64 resolves 2.2e-16 relative: a smaller step is noise
+
+
+def require_tolerance(key, value):
+    """A stopping tolerance that an iteration in float64 can meet."""
+    require_positive(key, value)
+    if value < ROUND_OFF_TOLERANCE:
+        raise ConfigError(key, f"must be >= {ROUND_OFF_TOLERANCE:g}, got {show(value)}: below "
+                          "round-off no iteration can meet it")
+
+
+MAX_ITERATIONS = 100_000
+MAX_SIZE = 1_000_000  # steps, samples of a design method
 
 
 def require_seed(key, value):

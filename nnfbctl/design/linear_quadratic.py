@@ -18,7 +18,14 @@ from scipy.linalg import solve_discrete_lyapunov
 from nnfbctl import registry
 from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, plant_error
 from nnfbctl.design.policies import StateFeedback
-from nnfbctl.errors import ConfigError, numeric_array, require_integer, require_positive, show
+from nnfbctl.errors import (
+    MAX_ITERATIONS,
+    ConfigError,
+    numeric_array,
+    require_integer,
+    require_tolerance,
+    show,
+)
 
 
 def linear_model(plant, discrete, method):
@@ -52,8 +59,8 @@ def lq_settings(plant, discrete, method, Q, R, tol, max_iterations):
     field name."""
     A, B = linear_model(plant, discrete, method)
     n, m = B.shape
-    require_positive("tol", tol)
-    require_integer("max_iterations", max_iterations, 1)
+    require_tolerance("tol", tol)
+    require_integer("max_iterations", max_iterations, 1, MAX_ITERATIONS)
     return {"A": A, "B": B, "Q": weight("Q", Q, n, definite=False),
             "R": weight("R", R, m, definite=True), "x0": np.asarray(plant.x0),
             "tol": float(tol), "max_iterations": max_iterations}

@@ -54,7 +54,14 @@ from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, p
 from nnfbctl.design.policies import ValueGradient
 from nnfbctl.design.region_of_attraction import brought_to_origin, region_of_attraction
 from nnfbctl.design.value_equation import grid_mesh, input_cost, solve_value_weights
-from nnfbctl.errors import ConfigError, require_integer, require_positive, show
+from nnfbctl.errors import (
+    MAX_ITERATIONS,
+    ConfigError,
+    require_integer,
+    require_positive,
+    require_tolerance,
+    show,
+)
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import state_vector
 from nnfbctl.registry import factory
@@ -131,8 +138,8 @@ class GHJB(DesignMethod):
         n, m = plant.n_states, plant.n_inputs
         basis = polynomial_basis(n, degrees)
         require_integer("mesh_points", mesh_points, 2)
-        require_positive("tol", tol)
-        require_integer("max_iterations", max_iterations, 1)
+        require_tolerance("tol", tol)
+        require_integer("max_iterations", max_iterations, 1, MAX_ITERATIONS)
         require_integer("roa_points", roa_points, 0)
         for key, points in (("mesh_points", mesh_points), ("roa_points", roa_points)):
             if points**n > MAX_STATES:

@@ -38,7 +38,7 @@ from nnfbctl.design.linear_quadratic import (
     unknowns,
 )
 from nnfbctl.design.method import DesignFailed, DesignMethod, iterate
-from nnfbctl.errors import require_integer, require_seed
+from nnfbctl.errors import MAX_SIZE, require_integer, require_seed
 from nnfbctl.registry import factory
 
 
@@ -61,7 +61,7 @@ class HDP(DesignMethod):
         """``samples``: states per least-squares fit (null: twice the entries of ``P``)."""
         settings = lq_settings(plant, True, "hdp", Q, R, tol, max_iterations)
         if samples is not None:
-            require_integer("samples", samples, 1)
+            require_integer("samples", samples, 1, MAX_SIZE)
         require_seed("seed", seed)
         n = settings["A"].shape[0]
         return cls(**settings, samples=samples or 2 * unknowns(n), seed=seed)

@@ -34,6 +34,7 @@ equation, the ``hji_residual`` of ``V_j^inf`` in the HJI itself (with its own gr
 worst-case disturbance), and the ``inner_iterations`` used.
 """
 
+import math
 from dataclasses import dataclass
 
 import jax
@@ -56,7 +57,15 @@ from nnfbctl.design.value_equation import (
     solve_value_weights,
     value_equation_rows,
 )
-from nnfbctl.errors import ConfigError, numeric_array, require_integer, require_positive, show
+from nnfbctl.errors import (
+    MAX_ITERATIONS,
+    ConfigError,
+    numeric_array,
+    require_integer,
+    require_positive,
+    require_tolerance,
+    show,
+)
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import state_vector
@@ -158,9 +167,15 @@ class HJI(DesignMethod):
             raise ConfigError("reference_states", f"must be {allowed}, got "
                               f"{show(reference_states)}")
         for key, value in (("tol", tol), ("inner_tol", inner_tol)):
-            require_positive(key, value)
-        require_integer("max_iterations", max_iterations, 1)
-        require_integer("max_inner_iterations", max_inner_iterations, 1)
+            require_tolerance(key, value)
+        require_integer("max_iterations", max_iterations, 1, MAX_ITERATIONS)
+        require_integer("max_inner_iterations", max_inner_iterations, 1, MAX_ITERATIONS)
+        require_integer("order", order, 2)
+        functions = math.comb(n + order, n)  # monomials up to the order: a bound of the basis
+        if functions * mesh_points**n > MAX_MESH * 50:
+            raise ConfigError("order", f"{order} gives up to {functions} basis functions on "
+                              f"{mesh_points**n} mesh points, a least-squares problem beyond "
+                              f"{MAX_MESH * 50:.3g} entries; take a lower order")
         basis = PolynomialBasis(even_polynomials(n, order))
         return cls(float(gamma), basis, np.asarray(grid_mesh(-bound, bound, mesh_points)),
                    weight("Q", Q, n, definite=False), R, cost, initial, references,

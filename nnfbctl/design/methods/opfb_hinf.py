@@ -55,7 +55,13 @@ from nnfbctl.design.linear_quadratic import (
 )
 from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, plant_error
 from nnfbctl.design.policies import OutputFeedback
-from nnfbctl.errors import require_integer, require_positive, show
+from nnfbctl.errors import (
+    MAX_ITERATIONS,
+    require_integer,
+    require_positive,
+    require_tolerance,
+    show,
+)
 from nnfbctl.registry import factory
 
 
@@ -112,8 +118,8 @@ class HinfOutputFeedback(DesignMethod):
                               f"{show(C)} of rank {np.linalg.matrix_rank(C)} < "
                               f"{C.shape[0]} rows; drop the dependent outputs")
         require_positive("gamma", gamma)
-        require_positive("tol", tol)
-        require_integer("max_iterations", max_iterations, 1)
+        require_tolerance("tol", tol)
+        require_integer("max_iterations", max_iterations, 1, MAX_ITERATIONS)
         return cls(A, B, C, np.asarray(plant.D), weight("Q", Q, n, definite=True),
                    weight("R", R, m, definite=True), float(gamma), float(tol), max_iterations)
 

@@ -46,7 +46,15 @@ import numpy as np
 from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, plant_error
 from nnfbctl.design.policies import TimeProgram
 from nnfbctl.engine.integrators import rk4_step
-from nnfbctl.errors import ConfigError, require_integer, require_positive, show
+from nnfbctl.errors import (
+    MAX_ITERATIONS,
+    MAX_SIZE,
+    ConfigError,
+    require_integer,
+    require_positive,
+    require_tolerance,
+    show,
+)
 from nnfbctl.plants.rocket import Rocket
 from nnfbctl.plants.state_space import state_vector
 from nnfbctl.registry import factory
@@ -97,14 +105,14 @@ class OrbitTransfer(DesignMethod):
             raise plant_error("orbit_transfer needs thrust to steer (plant.F > 0), got F = 0")
         require_positive("t_final", t_final)
         plant.check_horizon(t_final, key="t_final")
-        require_integer("steps", steps, 10)
+        require_integer("steps", steps, 10, MAX_SIZE)
         guess = np.asarray(state_vector("costate0", costate0, 3,
                                         allowed="a list of 3 numbers (lam_r, lam_w, lam_v)"))
         if not np.any(guess[1:]):
             raise ConfigError("costate0", "lam_w and lam_v must not both be 0 (they give the "
                               f"thrust direction), got {show(list(costate0))}")
-        require_positive("tol", tol)
-        require_integer("max_iterations", max_iterations, 1)
+        require_tolerance("tol", tol)
+        require_integer("max_iterations", max_iterations, 1, MAX_ITERATIONS)
         return cls(float(t_final), steps, guess, float(tol), max_iterations)
 
     def integrator(self, plant):

@@ -45,7 +45,7 @@ from nnfbctl.design.linear_quadratic import (
     unknowns,
 )
 from nnfbctl.design.method import DesignFailed, DesignMethod
-from nnfbctl.errors import require_integer, require_nonnegative, require_seed
+from nnfbctl.errors import MAX_SIZE, require_integer, require_nonnegative, require_seed
 from nnfbctl.registry import factory
 
 
@@ -74,7 +74,7 @@ class QLearning(DesignMethod):
         B = settings.pop("B")
         require_nonnegative("exploration_noise", exploration_noise)
         if samples is not None:
-            require_integer("samples", samples, 1)
+            require_integer("samples", samples, 1, MAX_SIZE)
         require_seed("seed", seed)
         return cls(**settings, K0=initial_gain(K0, B), exploration_noise=float(exploration_noise),
                    samples=samples or 2 * unknowns(sum(B.shape)), seed=seed)
