@@ -10,7 +10,7 @@ PIP_INSTALL := PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pi
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .DEFAULT_GOAL := help
-.PHONY: help install install-ray install-browser run test test-fast bench lint view figures clean
+.PHONY: help install install-ray install-browser run test test-full bench lint view figures clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  make %-16s %s\n", $$1, $$2}'
@@ -36,11 +36,11 @@ install-browser:  ## Debian's Chromium and its driver, for the web viewer's brow
 run: $(STAMP)  ## run the default experiment (twolink arm, Lewis NN); ARGS= for overrides
 	$(BIN)/nnfb run $(ARGS)
 
-test: $(STAMP)  ## run the whole test suite (TEST_WORKERS processes, default 2)
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) $(ARGS)
+test: $(STAMP)  ## every component, claim and CLI behaviour once (5 minutes on 2 cores)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) -m "not full" $(ARGS)
 
-test-fast: $(STAMP)  ## the suite without the slow simulations
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) -m "not slow" $(ARGS)
+test-full: $(STAMP)  ## everything: the whole pair matrix, long horizons, browser and Ray (CI)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) $(ARGS)
 
 bench: $(STAMP)  ## benchmark report (speed ratios measured in one run)
 	$(BIN)/python -m nnfbctl.bench $(ARGS)

@@ -184,20 +184,89 @@ def batch_of_three(plant, controller, actuator):
     return setups, batch
 
 
+FULL_MATRIX = pytest.mark.full("the whole pair matrix as runs: make test builds every pair and "
+                               "checks its shapes and roles without compiling "
+                               "(test_pair_builds_with_the_declared_shapes_and_roles) and runs "
+                               "each component with its first partner "
+                               "(test_component_runs_batched_with_its_first_partner)")
+
+
 @pytest.mark.parametrize("plant, controller, actuator", CASES)
+def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actuator):
+    """Every pair builds; its right-hand side has the state's structure and shapes, and the
+    signals it logs carry the roles the pair declares (traced, not compiled)."""
+    setup = build(compose_pair(plant, controller, f"actuator={actuator}"))
+    components = (setup.plant, setup.controller, setup.reference)
+    state = jax.eval_shape(closed_loop.initial_state, setup.plant, setup.controller)
+    rate, logged = jax.eval_shape(closed_loop.stage, components, 0.0, state)
+    assert jax.tree_util.tree_structure(rate) == jax.tree_util.tree_structure(state)
+    assert [a.shape for a in jax.tree_util.tree_leaves(rate)] == [
+        a.shape for a in jax.tree_util.tree_leaves(state)]
+    _, roles = closed_loop.flatten(logged)
+    assert set(roles.values()) - {"actuator", "controller", "diagnostic"} == (
+        declared_roles(setup, controller))
+
+
+@pytest.mark.parametrize("plant, controller, actuator", [
+    case if case in FULL else pytest.param(*case, marks=FULL_MATRIX) for case in CASES])
 def test_pair_builds_and_runs_batched(plant, controller, actuator):
+    """A short batched run of 3 members stays finite and logs the declared roles (in make test
+    for each component with its first partner, the whole matrix in make test-full)."""
     setups, batch = batch_of_three(plant, controller, actuator)
     setup = setups[0]
-    state = closed_loop.initial_state(setup.plant, setup.controller)
-    rate = closed_loop.right_hand_side(setup.plant, setup.controller, setup.reference)(0.0, state)
-    assert jax.tree_util.tree_structure(rate) == jax.tree_util.tree_structure(state)
-    assert [np.shape(a) for a in jax.tree_util.tree_leaves(rate)] == [
-        np.shape(a) for a in jax.tree_util.tree_leaves(state)]
     for member in batch:
         assert member.status == ("diverged" if (plant, controller) in DIVERGES else "ok")
         assert all(np.all(np.isfinite(v)) for v in member.signals.values())
         assert set(member.roles.values()) - {"actuator", "controller", "diagnostic"} == (
             declared_roles(setup, controller))
+
+
+def scaled(controller, scale):
+    """Every floating-point number of ``controller`` times ``scale`` (at 1: itself)."""
+    return jax.tree_util.tree_map(
+        lambda a: a * scale if jnp.issubdtype(jnp.asarray(a).dtype, jnp.floating) else a,
+        controller)
+
+
+@pytest.mark.parametrize("plant, controller, actuator", sorted(FULL))
+def test_component_batches_and_differentiates_at_one_stage(plant, controller, actuator):
+    """Batching and differentiation are transformations of a component's own functions, so one
+    stage of the closed loop shows them: the right-hand side mapped over 3 members (members
+    last, as a batched run maps it) equals it for each member alone, and its derivative with
+    respect to a scale of the controller's numbers is finite."""
+    from nnfbctl.engine.batch_last import vmap_last
+    from nnfbctl.engine.simulate import stack_components
+
+    setups = [build(compose_pair(plant, controller, f"gains.Kv={kv}", f"actuator={actuator}"))
+              for kv in (20, 25, 30)]
+    members = [(s.plant, s.controller, s.reference) for s in setups]
+    states = [closed_loop.initial_state(s.plant, s.controller) for s in setups]
+    t = 0.01
+
+    def rate(components, state):
+        return closed_loop.right_hand_side(*components)(t, state)
+
+    stacked = [stack_components(list(c)) for c in zip(*members)]
+    components, axes = tuple(c for c, _ in stacked), tuple(a for _, a in stacked)
+    batch_state = jax.tree_util.tree_map(
+        lambda *xs: jnp.stack([jnp.asarray(x) for x in xs], -1), *states)
+    plant_, controller_, reference_ = members[0]
+
+    def rate_size(scale):
+        out = rate((plant_, scaled(controller_, scale), reference_), states[0])
+        return sum(jnp.sum(jnp.square(leaf)) for leaf in jax.tree_util.tree_leaves(out))
+
+    @jax.jit  # one executable for the checks
+    def checks(components, batch_state, last, last_state):
+        return (vmap_last(rate, (axes, -1), 3)(components, batch_state), rate(last, last_state),
+                jax.grad(rate_size)(1.0))
+
+    # the last member alone (its Kv differs from the others': a batch that handed every member
+    # the first member's numbers, or mixed the axes, differs from it)
+    batched, alone, gradient = checks(components, batch_state, members[-1], states[-1])
+    for got, want in zip(jax.tree_util.tree_leaves(batched), jax.tree_util.tree_leaves(alone)):
+        np.testing.assert_allclose(np.asarray(got)[..., -1], want, rtol=1e-10, atol=1e-12)
+    assert np.isfinite(float(gradient))
 
 
 # controllers whose gradient through a whole run is not checked here, with the reason
@@ -207,6 +276,9 @@ NOT_DIFFERENTIATED = {
 }
 
 
+@pytest.mark.full("a whole run batched against alone and differentiated: make test checks the "
+                  "same transformations at one stage "
+                  "(test_component_batches_and_differentiates_at_one_stage)")
 @pytest.mark.parametrize("plant, controller, actuator", sorted(FULL))
 def test_component_batches_and_differentiates(plant, controller, actuator):
     """A batch of 3 members equals the 3 runs alone, and the gradient of a metric through the
@@ -222,9 +294,7 @@ def test_component_batches_and_differentiates(plant, controller, actuator):
     def final_rms(scale):
         """Every number of the controller scaled by ``scale`` (at 1: the run itself); the RMS
         tracking error, or for a run that tracks nothing the mean square of its outputs."""
-        controller = jax.tree_util.tree_map(
-            lambda a: a * scale if jnp.issubdtype(jnp.asarray(a).dtype, jnp.floating) else a,
-            setup.controller)
+        controller = scaled(setup.controller, scale)
         _, signals, sums = logged_signals((setup.plant, controller, setup.reference),
                                           **short(setup))
         if "e2_final" not in sums:
