@@ -425,6 +425,8 @@ def dispatch(argv=None):
                 "tune": cmd_tune, "reproduce": cmd_reproduce}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
+    if command in ("run", "design", "tune", "reproduce"):  # they report their own errors
+        return commands[command](rest)
     from nnfbctl.errors import ConfigError
 
     try:

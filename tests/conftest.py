@@ -19,8 +19,18 @@ def eye2():
     return jnp.eye(2)
 
 
-def nnfb(*args, cwd, env=None, timeout=300):
-    """Run the installed ``nnfb`` command in ``cwd``; return the CompletedProcess."""
+def nnfb(*args, cwd, env=None, timeout=300, process=False):
+    """``nnfb ARGS`` in ``cwd``; return the CompletedProcess. In this process through the
+    command line's own code (:func:`nnfb_here`) unless the process itself is tested: with
+    ``process=True``, with an environment of its own (``env``), or everywhere when
+    ``NNFB_TEST_PROCESSES=1``: then the installed command runs as a subprocess."""
+    if not (process or env or os.environ.get("NNFB_TEST_PROCESSES") == "1"):
+        return nnfb_here(*args, cwd=cwd)
+    return nnfb_process(*args, cwd=cwd, env=env, timeout=timeout)
+
+
+def nnfb_process(*args, cwd, env=None, timeout=300):
+    """Run the installed ``nnfb`` command in ``cwd`` as a subprocess."""
     exe = Path(sys.executable).with_name("nnfb")
     full_env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
     full_env.update(env or {})
