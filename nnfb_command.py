@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 
+LIGHT_COMMANDS = ("list", "ls", "show", "--help", "-h", "help")  # no JAX: they read and print
 COMMAND_MODULES = {"run": ("nnfbctl.app",), "design": ("nnfbctl.design.app",),
                    "tune": ("nnfbctl.tune", "nnfbctl.config.compose")}
 
@@ -62,8 +63,13 @@ def main():
 def load_command():
     """Import the package and the modules of the command named in ``sys.argv``; return the
     command line's ``main``."""
-    from nnfbctl.cli import main as nnfb
-
+    light = (sys.argv[1] if len(sys.argv) > 1 else "--help") in LIGHT_COMMANDS
+    if light:
+        os.environ["_NNFB_WITHOUT_ENGINE"] = "1"
+    try:
+        from nnfbctl.cli import main as nnfb
+    finally:
+        os.environ.pop("_NNFB_WITHOUT_ENGINE", None)
     for module in COMMAND_MODULES.get(sys.argv[1] if len(sys.argv) > 1 else "", ()):
         importlib.import_module(module)
     return nnfb

@@ -18,20 +18,25 @@ The library is usable without Hydra::
 Run and sweep folders as DataFrames: ``nnfbctl.load_run(RUN)``, ``nnfbctl.load_sweep(SWEEP)``.
 """
 
-from nnfbctl.engine.threads import start_cpu_backend
+import os
 
-start_cpu_backend()
+# ``nnfb list``, ``ls``, ``show`` and ``--help`` read files and print: they do not start JAX
+# (over a second); the command sets this for them before it imports the package
+if os.environ.get("_NNFB_WITHOUT_ENGINE") != "1":
+    from nnfbctl.engine.threads import start_cpu_backend
 
-import jax  # noqa: E402
+    start_cpu_backend()
 
-jax.config.update("jax_enable_x64", True)
+    import jax
 
-from nnfbctl.engine.cache import enable_persistent_cache  # noqa: E402
+    jax.config.update("jax_enable_x64", True)
 
-enable_persistent_cache()
+    from nnfbctl.engine.cache import enable_persistent_cache
 
-from nnfbctl.engine.simulate import Trajectory, simulate, simulate_batch  # noqa: E402
-from nnfbctl.results import load_run, load_sweep  # noqa: E402
+    enable_persistent_cache()
+
+    from nnfbctl.engine.simulate import Trajectory, simulate, simulate_batch
+    from nnfbctl.results import load_run, load_sweep
 
 __all__ = ["Trajectory", "load_run", "load_sweep", "simulate", "simulate_batch"]
 __version__ = "0.1.0"

@@ -155,7 +155,7 @@ def cmd_list(argv):
 
 
 def cmd_ls(argv):
-    from nnfbctl.results import load_runs, text_table
+    from nnfbctl.results import run_rows, text_table
     from nnfbctl.runs import find_entries
 
     parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs and sweeps, newest "
@@ -166,16 +166,16 @@ def cmd_ls(argv):
     if not entries:
         print("no runs yet (outputs/ and multirun/ are empty); try: nnfb run")
         return 0
-    frame = load_runs([folder for folder, _ in entries])
-    for i, (_, members) in enumerate(entries):
+    rows = run_rows([folder for folder, _ in entries])
+    for row, (_, members) in zip(rows, entries):
         if members is not None:  # a sweep: one row, with its members' choices
             metrics = [_metrics_or_unreadable(member) for member in members]
             unreadable = sum(m.get("status") == "unreadable" for m in metrics)
-            frame.loc[i, ["plant", "controller", "status"]] = [
-                _distinct(metrics, "plant"), _distinct(metrics, "controller"),
-                f"sweep of {len(members)}" + (f" ({unreadable} unreadable)" if unreadable
-                                              else "")]
-    print(text_table(frame.reindex(columns=LS_COLUMNS), LS_COLUMNS))
+            status = f"sweep of {len(members)}" + (f" ({unreadable} unreadable)" if unreadable
+                                                   else "")
+            row.update(plant=_distinct(metrics, "plant"),
+                       controller=_distinct(metrics, "controller"), status=status)
+    print(text_table(rows, LS_COLUMNS))
     return 0
 
 

@@ -120,10 +120,16 @@ def load_sweep(sweep):
 
 
 def load_runs(runs):
-    """One row per run folder (for ``nnfb ls``): ``folder``, ``plant``, ``controller`` (the
-    config choices) and the run's metrics; ``status`` is ``no metrics`` where there are none."""
+    """One row per run folder: ``folder``, ``plant``, ``controller`` (the config choices) and
+    the run's metrics; ``status`` is ``no metrics`` where there are none (``unreadable`` where
+    ``metrics.json`` cannot be read)."""
     import pandas as pd
 
+    return pd.DataFrame(run_rows(runs))
+
+
+def run_rows(runs):
+    """The rows of :func:`load_runs` as dicts (``nnfb ls``, which does not import pandas)."""
     from nnfbctl.record.read import UnreadableFile
 
     rows = []
@@ -137,7 +143,7 @@ def load_runs(runs):
         rows.append({"folder": str(run), "plant": choices.get("plant"),
                      "controller": choices.get("controller"),
                      **metrics, "status": metrics.get("status", "no metrics")})
-    return pd.DataFrame(rows)
+    return rows
 
 
 def _read_json(path):
@@ -159,8 +165,10 @@ def text_table(frame, columns, index=None):
     """``columns`` of ``frame`` as aligned text; ``index`` names a first column holding the
     frame's index (the member numbers of a sweep)."""
     header = [*([index] if index else []), *columns]
-    body = [[*([str(i)] if index else []), *(format_value(row[c]) for c in columns)]
-            for i, row in zip(frame.index, frame.to_dict("records"))]
+    rows = frame if isinstance(frame, list) else frame.to_dict("records")  # or a list of dicts
+    numbers = range(len(rows)) if isinstance(frame, list) else frame.index
+    body = [[*([str(i)] if index else []), *(format_value(row.get(c)) for c in columns)]
+            for i, row in zip(numbers, rows)]
     widths = [max(len(h), *(len(r[j]) for r in body)) if body else len(h)
               for j, h in enumerate(header)]
     lines = [header, *body]

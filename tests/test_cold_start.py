@@ -112,3 +112,19 @@ def test_a_multirun_is_composed_as_before(main_hydra, overrides, mode):
     got = main_hydra.get_mode(config_name="config", overrides=overrides)
     assert (got and got.name) == mode
     assert main_hydra.config_loader.nnfb_run_config is None
+
+
+@pytest.mark.parametrize("command", ["list", "ls", "show", "--help"])
+def test_reading_commands_do_not_start_jax(tmp_path, command):
+    """``nnfb list``, ``ls``, ``show`` and ``--help`` read files and print: importing their
+    code (and running ``ls``) loads neither JAX nor Hydra's app."""
+    import subprocess
+    import sys
+
+    probe = ("import sys; sys.argv = ['nnfb', %r]; import nnfb_command; "
+             "main = nnfb_command.load_command(); main() if sys.argv[1] == 'ls' else None; "
+             "print(sorted(m for m in ('jax', 'nnfbctl.app', 'pandas') if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", probe % command], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout
