@@ -156,7 +156,7 @@ def cmd_list(argv):
 
 def cmd_ls(argv):
     from nnfbctl.results import run_rows, text_table
-    from nnfbctl.runs import find_entries
+    from nnfbctl.runs import find_entries, listed_members
 
     parser = argparse.ArgumentParser(prog="nnfb ls", description="recent runs and sweeps, newest "
                                      "first (a sweep is one row: nnfb summary SWEEP lists it)")
@@ -167,12 +167,15 @@ def cmd_ls(argv):
         print("no runs yet (outputs/ and multirun/ are empty); try: nnfb run")
         return 0
     rows = run_rows([folder for folder, _ in entries])
-    for row, (_, members) in zip(rows, entries):
+    for row, (folder, members) in zip(rows, entries):
         if members is not None:  # a sweep: one row, with its members' choices
+            members = listed_members(folder) or members
             metrics = [_metrics_or_unreadable(member) for member in members]
+            missing = sum(not (m / "metrics.json").exists() for m in members)
             unreadable = sum(m.get("status") == "unreadable" for m in metrics)
-            status = f"sweep of {len(members)}" + (f" ({unreadable} unreadable)" if unreadable
-                                                   else "")
+            notes = [f"{n} {what}" for n, what in ((missing, "missing"),
+                                                   (unreadable, "unreadable")) if n]
+            status = f"sweep of {len(members)}" + (f" ({', '.join(notes)})" if notes else "")
             row.update(plant=_distinct(metrics, "plant"),
                        controller=_distinct(metrics, "controller"), status=status)
     print(text_table(rows, LS_COLUMNS))

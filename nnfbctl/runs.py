@@ -10,6 +10,19 @@ from nnfbctl.errors import ConfigError
 from nnfbctl.paths import RUN_ROOTS
 
 SWEEP_MARKERS = ("multirun.yaml", "summary.parquet")
+MEMBER_LIST = ".nnfb-members"  # folders of the latest sweep, relative to its folder, one a line:
+                               # listed when the sweep starts (default subdir), and as each
+                               # launch returns
+
+
+def listed_members(sweep):
+    """The member folders the latest sweep in ``sweep`` listed, or ``None`` without a list."""
+    listed = Path(sweep) / MEMBER_LIST
+    if not listed.exists():
+        return None
+    names = dict.fromkeys(line for line in listed.read_text(errors="replace").splitlines()
+                          if line)
+    return [Path(sweep) / name for name in names]
 
 
 def is_sweep(path):

@@ -21,7 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from conftest import nnfb
+from conftest import nnfb, nnfb_here
 
 EXE = Path(sys.executable).with_name("nnfb")
 METRICS = "record.sinks=[metrics]"
@@ -292,6 +292,17 @@ def test_sigkill_keeps_the_members_of_finished_chunks(tmp_path):
         assert (member / ".hydra" / "overrides.yaml").read_text().startswith("- gains.Kv=")
     assert not (root / "9" / "metrics.json").exists()
     assert not (root / "summary.parquet").exists()
+    # the member list was written when the sweep started: summary rebuilds from disk and marks
+    # what the kill left unfinished, ls counts every planned member
+    summary = nnfb_here("summary", "multirun/killed", cwd=tmp_path)
+    assert summary.returncode == 0, summary.stderr
+    planned = len(range(10, 30, 2))  # LONG_SWEEP's members
+    lines = [line for line in summary.stdout.splitlines() if line[:1].isdigit()]
+    assert len(lines) == planned, summary.stdout
+    finished = sum((root / str(i) / "metrics.json").exists() for i in range(planned))
+    assert sum("missing" in line for line in lines) == planned - finished > 0
+    listing = nnfb_here("ls", cwd=tmp_path)
+    assert f"sweep of {planned} ({planned - finished} missing)" in listing.stdout, listing.stdout
 
 
 WORKER_SWEEP = ["gains.Kv=range(10,26)", "sim.t_final=60", METRICS,
@@ -465,3 +476,18 @@ def test_interrupted_adaptive_run_keeps_the_samples_computed(monkeypatch):
     np.testing.assert_array_equal(part.t, whole.t[:part.n_samples])
     for name in ("q", "tau", "W_norm"):
         np.testing.assert_array_equal(part[name], whole[name][:part.n_samples])
+
+
+@pytest.mark.parametrize("launcher", ["batched", "basic"])
+def test_a_sweep_without_the_metrics_sink_reports_its_members_ok(tmp_path, launcher):
+    result = nnfb("run", "-m", f"hydra/launcher={launcher}", "hydra.sweep.dir=sweep",
+                  "gains.Kv=10,20", "sim.t_final=0.2", "record.sinks=[parquet]", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "(2 members: 2 ok)" in result.stdout + result.stderr
+
+
+def test_a_run_that_keeps_nothing_is_refused(tmp_path):
+    result = nnfb("run", "record.sinks=[]", "sim.t_final=0.2", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.startswith("nnfb: error: record.sinks: empty: the run would keep "
+                                    "nothing")

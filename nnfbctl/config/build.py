@@ -230,6 +230,9 @@ def check_record(record, sim):
     unknown = [s for s in record["sinks"] if s not in SINKS]
     if unknown:
         raise ConfigError("record.sinks", f"unknown sink {unknown[0]!r}; allowed: {list(SINKS)}")
+    if not record["sinks"]:
+        raise ConfigError("record.sinks", f"empty: the run would keep nothing; name at least "
+                          f"one of {list(SINKS)}")
     step_count(sim["t_final"], sim["dt"], record["every"])
 
 

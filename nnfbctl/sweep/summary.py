@@ -16,16 +16,18 @@ from pathlib import Path
 
 import yaml
 from hydra.experimental.callback import Callback
+from omegaconf import OmegaConf
 
 from nnfbctl import interrupts
 from nnfbctl.errors_cli import exits_on_error, full_error_wanted, one_line
 from nnfbctl.record.atomic import open_no_link, write_file
 from nnfbctl.record.read import UnreadableFile, read_json_object, read_yaml_list
 from nnfbctl.run_folder import claim_sweep
+from nnfbctl.runs import MEMBER_LIST, listed_members
 
 log = logging.getLogger("nnfb")
 SUMMARY = "summary.parquet"
-MEMBER_LIST = ".nnfb-members"  # folders of the latest sweep, relative to its folder, one a line
+DEFAULT_SUBDIR = "${hydra.job.num}"
 
 
 def _flatten(prefix, value, out):
@@ -80,6 +82,12 @@ def listing_members(instantiate_launcher):
         launch = launcher.launch
 
         def launch_and_list(job_overrides, initial_job_idx):
+            if OmegaConf.to_container(config.hydra.sweep)["subdir"] == DEFAULT_SUBDIR:
+                # the folders the members will have, listed before any runs: a sweep killed
+                # on the way (SIGKILL, the OOM killer) shows which members it did not finish
+                sweep_dir = Path(config.hydra.sweep.dir)
+                list_members(sweep_dir, [sweep_dir / str(initial_job_idx + i)
+                                         for i in range(len(job_overrides))])
             returns = launch(job_overrides, initial_job_idx)
             list_members(config.hydra.sweep.dir, [job_folder(r) for r in returns])
             return returns
@@ -94,12 +102,23 @@ def members(sweep_dir):
     """The member folders of the latest sweep in ``sweep_dir``: those of its member list, or
     (a sweep folder without one) every folder holding Hydra's ``.hydra``."""
     sweep_dir = Path(sweep_dir)
-    listed = sweep_dir / MEMBER_LIST
-    if listed.exists():
-        names = dict.fromkeys(line for line in listed.read_text().splitlines() if line)
-        return [sweep_dir / name for name in names]
+    listed = listed_members(sweep_dir)
+    if listed is not None:
+        return listed
     found = [p for p in sweep_dir.iterdir() if (p / ".hydra").is_dir()]
     return sorted(found, key=lambda p: (len(p.name), p.name))
+
+
+def series_status(member):
+    """``{"status": ...}`` from the time series of a member that wrote no ``metrics.json``
+    (``record.sinks=[parquet]``), ``{}`` without one."""
+    from nnfbctl.record.read import read_parquet_metadata
+
+    series = member / "timeseries.parquet"
+    if not series.exists():
+        return {}
+    status = read_parquet_metadata(series).get(b"nnfb.status")
+    return {"status": status.decode(errors="replace")} if status else {}
 
 
 def collect(folders):
@@ -110,14 +129,15 @@ def collect(folders):
     for member in folders:
         try:
             row = dict(read_overrides(member))
-            metrics = read_json_object(member / "metrics.json")
+            metrics = (read_json_object(member / "metrics.json")
+                       if (member / "metrics.json").exists() else series_status(member))
         except UnreadableFile as ex:
             row, metrics = {}, {"status": "unreadable", "error": str(ex)}
         metrics.pop("choices", None)
         flat = {}
         _flatten("", metrics, flat)
         row.update({k: v for k, v in flat.items() if k not in row})
-        row["status"] = metrics.get("status", "failed")
+        row["status"] = metrics.get("status", "failed" if member.is_dir() else "missing")
         row["folder"] = str(member)
         rows.append(row)
     return rows
