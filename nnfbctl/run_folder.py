@@ -72,6 +72,25 @@ class FolderLock:
         self.fd = None
 
 
+def running_sweep_above(folder):
+    """The folder above ``folder`` whose lock a running nnfb sweep holds, or ``None``."""
+    for parent in Path(folder).absolute().parents:
+        lock = parent / LOCK
+        if not lock.is_file() or lock.is_symlink():
+            continue
+        try:
+            fd = os.open(lock, os.O_RDONLY | os.O_NOFOLLOW)
+        except OSError:
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return parent
+        finally:
+            os.close(fd)
+    return None
+
+
 def refuse_links(folder, key):
     """Refuse ``folder`` if it is a symbolic link or holds one anywhere below it."""
     folder = Path(folder)
@@ -131,6 +150,11 @@ class ClaimedFolder:
         self.folder = Path(str(config.hydra.run.dir))
         check_folder_text("hydra.run.dir", str(self.folder))
         refuse_links(self.folder, "hydra.run.dir")
+        sweep = running_sweep_above(self.folder)
+        if sweep is not None:
+            raise ConfigError("hydra.run.dir", f"{display_path(self.folder)} is inside the "
+                              f"folder of a running sweep ({display_path(sweep)}); choose "
+                              "another folder")
         hydra_dir = self.folder / str(config.hydra.output_subdir or "")
         self.new_dirs = _missing_dirs(hydra_dir)
         files = [self.folder / f"{config.hydra.job.name}.log"]

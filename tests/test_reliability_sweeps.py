@@ -491,3 +491,18 @@ def test_a_run_that_keeps_nothing_is_refused(tmp_path):
     assert result.returncode == 2
     assert result.stderr.startswith("nnfb: error: record.sinks: empty: the run would keep "
                                     "nothing")
+
+
+def test_a_single_run_into_a_running_sweeps_member_folder_is_refused(tmp_path):
+    from nnfbctl.run_folder import FolderLock
+
+    lock = FolderLock(tmp_path / "sweep", "hydra.sweep.dir").acquire()  # as a running sweep
+    try:
+        result = nnfb("run", "hydra.run.dir=sweep/3", "sim.t_final=0.2", cwd=tmp_path)
+    finally:
+        lock.release()
+    assert result.returncode == 2, result.stderr
+    assert "sweep/3 is inside the folder of a running sweep (sweep)" in result.stderr
+    assert not (tmp_path / "sweep" / "3").exists()
+    after = nnfb("run", "hydra.run.dir=sweep/3", "sim.t_final=0.2", cwd=tmp_path)
+    assert after.returncode == 0, after.stderr  # the sweep has ended: the folder is free
