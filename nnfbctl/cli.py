@@ -347,6 +347,13 @@ def cmd_view(argv):
     rrd = run / "recording.rrd"
     if not rrd.exists():
         return _fail(f"{run} has no recording.rrd (was 'rerun' in record.sinks?)")
+    from nnfbctl.record.read import UnreadableFile
+    from nnfbctl.record.rerun_recording import check_recording
+
+    try:
+        check_recording(rrd)  # a truncated recording is refused, not served
+    except Exception as ex:  # noqa: BLE001 - whatever the reader raises, the file is broken
+        raise UnreadableFile(rrd, f"not a complete Rerun recording ({type(ex).__name__})") from None
     return view(rrd, web=args.web, port=args.port)
 
 

@@ -50,6 +50,9 @@ def web_ports(port=None):
     """The web viewer's port and the recording server's: ``port`` and ``port + 1``, refused if
     taken; by default 9090 and 9091, or free ones where those are taken."""
     if port is not None:
+        if not 1024 <= port <= 65534:
+            raise ConfigError("--port", f"must be from 1024 to 65534 (the recording is served "
+                              f"on the next port), got {port}")
         taken = [p for p in (port, port + 1) if not port_free(p)]
         if taken:
             raise ConfigError("--port", f"port {taken[0]} on 127.0.0.1 is in use (the viewer "

@@ -95,3 +95,19 @@ def test_an_animation_too_long_to_draw_is_refused_with_the_numbers(good_run, tmp
     assert result.returncode == 2, result.stderr
     assert "frames; at most 6000" in result.stderr and result.stderr.count("\n") == 1
     assert not (tmp_path / "a.gif").exists()
+
+
+@pytest.mark.parametrize("port", ["-1", "0", "65535", "70000"])
+def test_view_refuses_a_port_it_cannot_serve_on(good_run, tmp_path, port):
+    result = nnfb_here("view", str(good_run), "--web", "--port", port, cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr == (f"nnfb: error: --port: must be from 1024 to 65534 (the recording "
+                             f"is served on the next port), got {port}\n")
+
+
+def test_view_refuses_a_truncated_recording(good_run, tmp_path):
+    run = tmp_path / "outputs" / "bad"
+    shutil.copytree(good_run, run)
+    data = (good_run / "recording.rrd").read_bytes()
+    (run / "recording.rrd").write_bytes(data[: len(data) // 2])
+    one_error_line(nnfb_here("view", str(run), "--web", cwd=tmp_path), "bad/recording.rrd")

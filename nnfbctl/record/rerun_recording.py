@@ -50,9 +50,9 @@ def write_recording(path, traj, plant, config_yaml, recording_id, files=None):
         tmp.write_bytes(data)
 
 
-def check_recording(path, expected_rows):
+def check_recording(path, expected_rows=None):
     """Raise unless the recording at ``path`` ends with its footer, has a blueprint, and holds
-    ``expected_rows[entity]`` rows (static and temporal) of each entity."""
+    ``expected_rows[entity]`` rows (static and temporal) of each entity (if given)."""
     from rerun.chunk import RrdReader
 
     with warnings.catch_warnings():
@@ -62,8 +62,8 @@ def check_recording(path, expected_rows):
     found = Counter()
     for chunk in reader.stream():
         found[chunk.entity_path] += chunk.num_rows
-    short = [f"{entity}: {found[entity]} of {n} rows" for entity, n in expected_rows.items()
-             if found[entity] != n]
+    short = [f"{entity}: {found[entity]} of {n} rows" for entity, n in
+             (expected_rows or {}).items() if found[entity] != n]
     if short:
         raise ValueError(", ".join(short))
     if not reader.blueprints():
