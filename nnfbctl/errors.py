@@ -76,6 +76,16 @@ def require_number(key, value, allowed="a number"):
     return arr
 
 
+def per_entry(key, value, n, allowed=None):
+    """``n`` numbers as a NumPy array: one number for every entry, or a list of exactly ``n``
+    (a list of one is not broadcast: it names one entry of ``n``)."""
+    allowed = allowed or f"a number or a list of {n}"
+    arr = numeric_array(key, value, allowed=allowed)
+    if not (arr.ndim == 0 or (arr.ndim == 1 and arr.shape[0] == n)):
+        raise ConfigError(key, f"must be {allowed}, got {show(value)}")
+    return np.broadcast_to(arr, (n,))
+
+
 def require_positive(key, value):
     if not (numeric_array(key, value) > 0).all():
         raise ConfigError(key, f"must be > 0, got {show(value)}")

@@ -383,3 +383,13 @@ def test_message_numbers_are_short():
     assert show(1e-300) == "1e-300" and show(0.1 + 0.2) == "0.30000000000000004"
     assert show([1.5, 2, "a"]) == "[1.5, 2, 'a']" and show(10**20) == "1e+20"
     assert math.isclose(float(show(1 / 3)), 1 / 3)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["plant.q0=[1]"], "plant.q0: must be a number or a list of 2, got [1]"),
+    (["plant=linear", "plant.x0=[1]"], "plant.x0: must be a number or a list of 2 numbers, got [1]"),
+])
+def test_a_list_of_one_is_not_broadcast_to_every_entry(tmp_path, overrides, message):
+    result = nnfb("run", *overrides, *SHORT, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert message in result.stderr

@@ -9,9 +9,8 @@ Controllers build a *nominal* model with their own parameters, never use the pla
 """
 
 import jax.numpy as jnp
-import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, show
+from nnfbctl.errors import ConfigError, per_entry
 from nnfbctl.linalg import mv
 from nnfbctl.plants.world import World
 from nnfbctl.protocols import Plant
@@ -32,10 +31,7 @@ def solve_inertia(M, b):
 def joint_values(value, n, key=None):
     """A per-joint value as a NumPy array of ``n``: a scalar for every joint, or a list of
     ``n``."""
-    arr = numeric_array(key, value, allowed=f"a number or a list of {n}")
-    if arr.ndim > 1 or arr.size not in (1, n):
-        raise ConfigError(key, f"must be a number or a list of {n}, got {show(value)}")
-    return np.broadcast_to(arr, (n,))
+    return per_entry(key, value, n)
 
 
 def joint_vector(value, n, key=None):

@@ -16,7 +16,7 @@ from functools import cache
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, show
+from nnfbctl.errors import ConfigError, numeric_array, per_entry, show
 from nnfbctl.protocols import Plant
 from nnfbctl.pytree import replace
 
@@ -30,11 +30,8 @@ def measurement_type(outputs):
 
 def state_vector(key, value, n, allowed=None):
     """A vector of ``n`` numbers (a scalar is used for every entry)."""
-    allowed = allowed or f"a number or a list of {n} numbers"
-    arr = numeric_array(key, value, allowed=allowed)
-    if arr.ndim > 1 or arr.size not in (1, n):
-        raise ConfigError(key, f"must be {allowed}, got {show(value)}")
-    return jnp.asarray(np.broadcast_to(arr, (n,)), float)
+    return jnp.asarray(per_entry(key, value, n, allowed or f"a number or a list of {n} numbers"),
+                       float)
 
 
 def require_above(key, value, bound, inclusive=False):

@@ -25,7 +25,7 @@ import numpy as np
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.lewis_nn import check_robust_gains
-from nnfbctl.errors import ConfigError, numeric_array, require_integer, require_positive, show
+from nnfbctl.errors import ConfigError, per_entry, require_integer, require_positive, show
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.basis import BASES, basis, grid_centers
 from nnfbctl.nn.inputs import NNInput
@@ -38,11 +38,7 @@ MAX_BASIS = 20000
 
 def grid_bound(key, value, d):
     """A grid bound: one number for every basis component, or a list of ``d``."""
-    arr = numeric_array(key, value, allowed=f"a number or a list of {d}")
-    if arr.ndim > 1 or arr.size not in (1, d):
-        raise ConfigError(key, f"must be a number or a list of {d} (one per basis input), "
-                          f"got {show(value)}")
-    return np.broadcast_to(arr, (d,))
+    return per_entry(key, value, d, f"a number or a list of {d} (one per basis input)")
 
 
 @component
