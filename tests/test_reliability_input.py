@@ -387,7 +387,8 @@ def test_message_numbers_are_short():
 
 @pytest.mark.parametrize("overrides, message", [
     (["plant.q0=[1]"], "plant.q0: must be a number or a list of 2, got [1]"),
-    (["plant=linear", "plant.x0=[1]"], "plant.x0: must be a number or a list of 2 numbers, got [1]"),
+    (["plant=linear", "plant.x0=[1]"],
+     "plant.x0: must be a number or a list of 2 numbers, got [1]"),
 ])
 def test_a_list_of_one_is_not_broadcast_to_every_entry(tmp_path, overrides, message):
     result = nnfb("run", *overrides, *SHORT, cwd=tmp_path)
