@@ -394,3 +394,21 @@ def test_a_list_of_one_is_not_broadcast_to_every_entry(tmp_path, overrides, mess
     result = nnfb("run", *overrides, *SHORT, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     assert message in result.stderr
+
+
+def doubling_chain(prefix, levels=22):
+    """``z1 = ${z0}${z0}``, ``z2 = ${z1}${z1}``, ...: 2^levels characters once resolved."""
+    chain = [f"+{prefix}z0=ab"]
+    chain += [f"+{prefix}z{i}=${{{prefix}z{i - 1}}}${{{prefix}z{i - 1}}}"
+              for i in range(1, levels + 1)]
+    return chain
+
+
+@pytest.mark.parametrize("prefix, message", [
+    ("", "nnfb: error: z0: no such key; allowed: objective, controller, plant"),
+    ("plant.", "nnfb: error: plant.z16: refused: its interpolations expand to 1.57e+06"),
+])
+def test_an_interpolation_chain_is_refused_before_it_is_resolved(tmp_path, prefix, message):
+    result = nnfb("run", *doubling_chain(prefix), *SHORT, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(message), result.stderr

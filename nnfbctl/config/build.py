@@ -279,8 +279,56 @@ def build_gains(gains, n):
             for name, value in gains.items()}
 
 
+TOP_LEVEL = ("objective", "controller", "plant", "world", "actuator", "reference", "gains", "sim",
+             "record", "method")  # the keys of nnfb's two primary configs
+MAX_RESOLVED_CHARS = 1_000_000
+
+
+def check_interpolations(cfg):
+    """Refuse, before anything is resolved, a config whose interpolations would expand to more
+    than :data:`MAX_RESOLVED_CHARS` characters (``z1: ${z0}${z0}``, ``z2: ${z1}${z1}``, ...:
+    each level doubles)."""
+    texts = {}
+
+    def walk(node, prefix):
+        for key in node.keys() if isinstance(node, DictConfig) else range(len(node)):
+            child = node._get_node(key)
+            path = f"{prefix}{key}"
+            if isinstance(child, DictConfig | ListConfig):
+                walk(child, path + ".")
+            elif isinstance(child._value(), str):
+                texts[path] = child._value()
+
+    walk(cfg, "")
+    sizes = {}
+
+    def size(path, depth=0):
+        if path in sizes:
+            return sizes[path]
+        if depth > 64:
+            raise ConfigError(path, "refused: interpolations nested more than 64 deep")
+        text = texts.get(path, "")
+        refs = INTERPOLATION.findall(text)
+        sizes[path] = len(text) + sum(size(ref, depth + 1) for ref in refs)
+        return sizes[path]
+
+    for path, text in texts.items():
+        if "${" in text and size(path) > MAX_RESOLVED_CHARS:
+            raise ConfigError(path, f"refused: its interpolations expand to {size(path):.3g} "
+                              f"characters (at most {MAX_RESOLVED_CHARS:g})")
+
+
+INTERPOLATION = re.compile(r"\$\{([A-Za-z_][\w.]*)\}")
+
+
 def job_config(cfg):
-    """The job's config resolved to plain dicts and lists, without Hydra's own node."""
+    """The job's config resolved to plain dicts and lists, without Hydra's own node; a key no
+    primary config has is refused before anything is resolved."""
+    unknown = [key for key in cfg if key != "hydra" and key not in TOP_LEVEL]
+    if unknown:
+        raise ConfigError(str(unknown[0]), "no such key; allowed: " + ", ".join(
+            key for key in cfg if key in TOP_LEVEL))
+    check_interpolations(cfg)
     job = {}
     for key in cfg:
         if key != "hydra":
