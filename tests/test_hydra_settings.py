@@ -62,6 +62,7 @@ def test_log_levels_and_formats_stay_the_users():
     "hydra.callbacks.run_folder=null",
     "hydra.callbacks.run_folder._target_=nnfbctl.sweep.summary.SweepSummary",
     "+hydra.callbacks.second._target_=nnfbctl.run_folder.RunFolder",
+    "+hydra.callbacks.second._target_=nnfbctl.sweep.summary.SweepSummary",
 ])
 def test_the_callbacks_cannot_be_removed_or_replaced(override):
     assert refusal([override]).startswith("hydra.callbacks")

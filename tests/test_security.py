@@ -142,7 +142,8 @@ def test_environment_values_reach_outputs_only_through_recorded_keys(tmp_path):
     refused = nnfb("run", "+secret=${oc.env:NNFB_TEST_SECRET}", "sim.t_final=0.1",
                    "hydra.run.dir=out", cwd=tmp_path, env=env)
     assert refused.returncode == 2
-    assert "secret: no such key; allowed: plant" in _one_error_line(refused)
+    line = _one_error_line(refused)
+    assert "secret: no such key; allowed: objective, controller, plant" in line
     assert not (tmp_path / "out").exists()
     assert "s3cr3t" not in refused.stderr + refused.stdout
 

@@ -10,7 +10,8 @@ job (callbacks, launcher, sweeper) and which modules are imported while composin
   ``hydra.mode``, ``hydra.sweeper.params`` and the sweeper's plain settings
   (:data:`FILE_SETTINGS`). An experiment, a component option, a file of ``--config-dir`` or of a
   search path that sets anything else is refused, naming the file and the key;
-* **the command line** (and what is replayed from it) may not change the callbacks, gives the
+* **the command line** (and what is replayed from it) may add a callback of Hydra's or a plugin's
+  but not change or remove nnfb's (nor add one of nnfb's classes again), gives the
   log only levels and formats (the destinations are nnfb's console and the run folder's
   ``app.log``; any other destination is the shell's: ``nnfb run ... 2>&1 | tee FILE``), may
   delete no Hydra setting, and adds search paths of folders only (``file://``, never ``pkg://``,
@@ -32,6 +33,7 @@ from nnfbctl.errors import ConfigError
 from nnfbctl.paths import CONF_DIR, display_path
 
 PRIMARY_CONFIGS = ("config", "design")
+NNFB_CALLBACKS = ("run_folder", "sweep_summary")  # the names conf/ gives nnfb's callbacks
 # what a config file that is not nnfb's primary config may set under ``hydra`` (prefixes)
 FILE_SETTINGS = ("mode", "sweeper.params", "sweeper.direction", "sweeper.n_trials",
                  "sweeper.n_jobs", "sweeper.study_name", "sweeper.sampler.seed")
@@ -114,7 +116,8 @@ def check_overrides(overrides):
         if "/" in key:  # a choice of a hydra/... group: its options are the shipped files
             continue
         path = key.split(".")[1:]
-        if path[:1] == ["callbacks"]:
+        if path[:1] == ["callbacks"] and (len(path) < 2 or path[1] in NNFB_CALLBACKS
+                                          or override.is_delete()):
             raise ConfigError(key, "refused: nnfb's callbacks (the run folder's lock and undo, "
                               "the sweep summary) cannot be changed or removed")
         if override.is_delete() and path[:2] != ["sweeper", "params"]:
@@ -179,10 +182,16 @@ def check_composed(hydra):
     """The invariants of a composed ``hydra`` node (see the module's docstring)."""
     config_name = hydra.job.get("config_name") if "job" in hydra else None
     if config_name in PRIMARY_CONFIGS:
-        callbacks = OmegaConf.to_container(hydra.callbacks) if "callbacks" in hydra else None
-        if callbacks != _shipped(config_name):
+        callbacks = OmegaConf.to_container(hydra.callbacks) if "callbacks" in hydra else {}
+        shipped = _shipped(config_name)
+        if any(callbacks.get(name) != value for name, value in shipped.items()):
             raise ConfigError("hydra.callbacks", "refused: nnfb's callbacks (the run folder's "
                               "lock and undo, the sweep summary) cannot be changed or removed")
+        for name, value in callbacks.items():
+            target = value.get("_target_", "") if isinstance(value, dict) else ""
+            if name not in shipped and str(target).startswith("nnfbctl."):
+                raise ConfigError(f"hydra.callbacks.{name}", f"refused: {target} is one of "
+                                  "nnfb's callbacks, which run once, as conf/ ships them")
     for node in LOGGING_NODES:
         logging_config = hydra.get(node)
         handlers = logging_config.get("handlers") if isinstance(logging_config, DictConfig) \
