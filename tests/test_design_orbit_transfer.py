@@ -101,7 +101,8 @@ def test_a_shooting_that_fails_leaves_a_failed_folder(tmp_path, overrides, messa
      "method.t_final: must be below m0 / mdot = 13.35, when the rocket's mass"),
     (("plant=rocket", "method.costate0=[1,0,0]"),
      "method.costate0: lam_w and lam_v must not both be 0"),
-    (("plant=rocket", "method.steps=5"), "method.steps: must be an integer from 10 to 1000000, got 5"),
+    (("plant=rocket", "method.steps=5"),
+     "method.steps: must be an integer from 10 to 1000000, got 5"),
 ])
 def test_refused_settings_leave_nothing(tmp_path, overrides, message):
     result = nnfb("design", "method=orbit_transfer", *overrides, "hydra.run.dir=d",
