@@ -14,6 +14,9 @@ import pytest
 from conftest import nnfb
 from test_conformance import expected_refusal
 from test_conformance import test_component_batches_and_differentiates as batches_and_differentiates
+from test_conformance import (
+    test_component_batches_and_differentiates_at_one_stage as at_one_stage,
+)
 from test_conformance import test_pair_builds_and_runs_batched as builds_and_runs_batched
 from test_sweeps import member_dirs, sweep
 
@@ -152,13 +155,22 @@ def test_backlash_compensator_runs_batched_behind_its_backlash(plant):
     builds_and_runs_batched(plant, "nn_backlash", "backlash")
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("controller, actuator", [("nn_deadzone", "deadzone"),
-                                                  ("nn_backlash", "backlash")])
+COMPENSATORS = [("nn_deadzone", "deadzone"), ("nn_backlash", "backlash")]
+
+
+@pytest.mark.parametrize("controller, actuator", COMPENSATORS)
 def test_compensator_in_front_of_its_actuator_follows_the_contracts(controller, actuator):
-    """The per-component conformance checks (batch = alone, finite gradient) for each
-    compensator with the actuator it compensates, on the arm."""
+    """The per-component conformance checks for each compensator with the actuator it
+    compensates, on the arm: a batched run, and batch = alone with a finite gradient at one
+    stage."""
     builds_and_runs_batched("twolink", controller, actuator)
+    at_one_stage("twolink", controller, actuator)
+
+
+@pytest.mark.full("a whole run batched against alone and differentiated: make test checks both "
+                  "at one stage (test_compensator_in_front_of_its_actuator_follows_the_contracts)")
+@pytest.mark.parametrize("controller, actuator", COMPENSATORS)
+def test_compensator_whole_run_batches_and_differentiates(controller, actuator):
     batches_and_differentiates("twolink", controller, actuator)
 
 

@@ -207,8 +207,17 @@ def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actua
         declared_roles(setup, controller))
 
 
+# components whose first-partner run is the compile-heaviest of the suite and is run in make test
+# by their claim test anyway
+RUN_BY_THEIR_CLAIM = {("twolink", "anfis", "none"): pytest.mark.full(
+    "anfis's batched run compiles for over a minute; make test runs anfis in its claim "
+    "(test_claims_fuzzy.py::test_anfis_recovers_from_the_load_change_that_computed_torque_does_not)"
+    " and batches it at one stage here")}
+
+
 @pytest.mark.parametrize("plant, controller, actuator", [
-    case if case in FULL else pytest.param(*case, marks=FULL_MATRIX) for case in CASES])
+    pytest.param(*case, marks=RUN_BY_THEIR_CLAIM[case]) if case in RUN_BY_THEIR_CLAIM
+    else case if case in FULL else pytest.param(*case, marks=FULL_MATRIX) for case in CASES])
 def test_pair_builds_and_runs_batched(plant, controller, actuator):
     """A short batched run of 3 members stays finite and logs the declared roles (in make test
     for each component with its first partner, the whole matrix in make test-full)."""

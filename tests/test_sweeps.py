@@ -394,6 +394,9 @@ def component_members(name):
     return [[*fixed, f"{key}={value}"] for value in values.split(",")]
 
 
+@pytest.mark.full("every component through both launchers: make test compares the batched "
+                  "and basic launchers on one sweep (test_batched_members_equal_unbatched) and batches "
+                  "every component at one stage (test_conformance)")
 @pytest.mark.slow
 def test_batched_sweep_of_every_component_equals_basic_launcher(tmp_path, experiment_file):
     """One sweep over every component of ``COMPONENT_SWEEPS`` (two members each, an experiment
@@ -423,6 +426,8 @@ def test_batched_sweep_of_every_component_equals_basic_launcher(tmp_path, experi
 FUZZY_CONTROLLERS = ("fuzzy", "fuzzy_elastic", "anfis", "fuzzy_critic")
 
 
+@pytest.mark.full("the fuzzy controllers through both launchers: make test batches each at one "
+                  "stage (test_conformance) and runs each batched with its first partner")
 @pytest.mark.slow
 def test_fuzzy_controllers_batched_members_equal_basic(tmp_path):
     """The fuzzy controllers (tuned membership parameters in their state, a projection after

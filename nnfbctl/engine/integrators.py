@@ -5,6 +5,7 @@ With ``has_aux`` the right-hand side returns ``(derivative, aux)`` and the step 
 extra evaluation."""
 
 import jax
+import jax.numpy as jnp
 
 
 def _axpy(a, x, y):
@@ -30,6 +31,29 @@ def rk4_step(f, t, y, dt, has_aux=False):
     return (y_next, aux) if has_aux else y_next
 
 
+def rk4_step_rolled(f, t, y, dt, has_aux=False):
+    """:func:`rk4_step` with its last three stages as one loop body (``lax.scan`` of length 3
+    over the stage offsets ``dt/2, dt/2, dt`` and weights ``2, 2, 1``): the same sums in the same
+    order, but XLA is given the closed loop twice instead of four times. For one trajectory this
+    halves the compilation of a six-link arm (4.9 s to 2.3 s, W1 1.8 s to 1.2 s) at the same or
+    better speed; results agree with :func:`rk4_step` to round-off (fusion differs), not bit for
+    bit. Batched runs keep :func:`rk4_step`, whose members-last evaluation has no rule for a
+    loop inside a step."""
+    k1, aux = f(t, y) if has_aux else (f(t, y), None)
+    g = (lambda s, v: f(s, v)[0]) if has_aux else f
+
+    def stage(carry, offset_weight):
+        k, total = carry
+        offset, weight = offset_weight
+        k = g(t + offset, _axpy(offset, k, y))
+        return (k, jax.tree_util.tree_map(lambda a, b: a + weight * b, total, k)), None
+
+    offsets = jnp.stack([jnp.asarray(dt / 2), jnp.asarray(dt / 2), jnp.asarray(dt)])
+    (_, total), _ = jax.lax.scan(stage, (k1, k1), (offsets, jnp.asarray([2.0, 2.0, 1.0])))
+    y_next = jax.tree_util.tree_map(lambda yi, s: yi + (dt / 6) * s, y, total)
+    return (y_next, aux) if has_aux else y_next
+
+
 def map_step(f, t, y, dt, has_aux=False):
     """One iteration of a discrete-time plant: ``f`` returns the next state, not a rate (the
     engine runs its controller once per iteration, see ``simulate.sampling_plan``)."""
@@ -38,3 +62,4 @@ def map_step(f, t, y, dt, has_aux=False):
 
 
 STEPPERS = {"rk4": rk4_step, "euler": euler_step, "map": map_step}
+SINGLE_STEPPERS = {**STEPPERS, "rk4": rk4_step_rolled}  # one trajectory (see rk4_step_rolled)

@@ -23,7 +23,7 @@ import numpy as np
 
 from nnfbctl.engine import closed_loop, statistics
 from nnfbctl.engine.batch_last import vmap_last
-from nnfbctl.engine.integrators import STEPPERS
+from nnfbctl.engine.integrators import SINGLE_STEPPERS, STEPPERS
 from nnfbctl.errors import ConfigError, show
 from nnfbctl.pytree import leaf
 
@@ -107,7 +107,7 @@ def step_count(t_final, dt, every):
 def _advance(method, sampling, batch):
     """One integrator step from grid point ``k``: ``(components, k, y, dt) -> (y_next,
     signals at k)``, mapped over the members (last axis) of a batch."""
-    step = STEPPERS[method]
+    step = (STEPPERS if batch is not None else SINGLE_STEPPERS)[method]
 
     def advance(components, k, y, dt):
         plant, controller, reference = components
