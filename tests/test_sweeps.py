@@ -395,8 +395,8 @@ def component_members(name):
 
 
 @pytest.mark.full("every component through both launchers: make test compares the batched "
-                  "and basic launchers on one sweep (test_batched_members_equal_unbatched) and batches "
-                  "every component at one stage (test_conformance)")
+                  "and basic launchers on one sweep (test_batched_members_equal_unbatched) "
+                  "and batches every component at one stage (test_conformance)")
 @pytest.mark.slow
 def test_batched_sweep_of_every_component_equals_basic_launcher(tmp_path, experiment_file):
     """One sweep over every component of ``COMPONENT_SWEEPS`` (two members each, an experiment
