@@ -24,7 +24,10 @@ def nnfb(*args, cwd, env=None, timeout=300, process=False):
     command line's own code (:func:`nnfb_here`) unless the process itself is tested: with
     ``process=True``, with an environment of its own (``env``), or everywhere when
     ``NNFB_TEST_PROCESSES=1``: then the installed command runs as a subprocess."""
-    if not (process or env or os.environ.get("NNFB_TEST_PROCESSES") == "1"):
+    # joblib's and Ray's workers outlive a call and keep the working folder they started in
+    keeps_workers = any(a.startswith(("hydra/launcher=joblib", "hydra/launcher=ray"))
+                        for a in args)
+    if not (process or env or keeps_workers or os.environ.get("NNFB_TEST_PROCESSES") == "1"):
         return nnfb_here(*args, cwd=cwd)
     return nnfb_process(*args, cwd=cwd, env=env, timeout=timeout)
 

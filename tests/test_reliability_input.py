@@ -87,7 +87,7 @@ def assert_refused(result, cwd, *fragments):
     (["+gains.Kvv=3"], ["gains.Kvv: no such key; allowed: Kv, Lam, Kp"]),
     (["+sim.foo=1"], ["sim.foo: no such key; allowed: integrator, dt, t_final"]),
     (["+record.foo=1"], ["record.foo: no such key; allowed: every"]),
-    (["+foo=1"], ["foo: no such key; allowed: plant, controller, reference"]),
+    (["+foo=1"], ["foo: no such key; allowed: objective, controller, plant, world"]),
     (["gains.Kvv=3"], ["gains.Kvv: no such key; allowed: Kv, Lam, Kp"]),
     (["plant.m3=1"], ["plant.m3: no such key; allowed: m1, m2"]),
     # a log larger than record.max_log_bytes

@@ -303,13 +303,13 @@ def check_interpolations(cfg):
     sizes = {}
 
     def size(path, depth=0):
-        if path in sizes:
+        if path in sizes:  # known, or being sized (a cycle, which resolving reports)
             return sizes[path]
         if depth > 64:
             raise ConfigError(path, "refused: interpolations nested more than 64 deep")
         text = texts.get(path, "")
-        refs = INTERPOLATION.findall(text)
-        sizes[path] = len(text) + sum(size(ref, depth + 1) for ref in refs)
+        sizes[path] = len(text)
+        sizes[path] += sum(size(ref, depth + 1) for ref in INTERPOLATION.findall(text))
         return sizes[path]
 
     for path, text in texts.items():
@@ -324,7 +324,7 @@ INTERPOLATION = re.compile(r"\$\{([A-Za-z_][\w.]*)\}")
 def job_config(cfg):
     """The job's config resolved to plain dicts and lists, without Hydra's own node; a key no
     primary config has is refused before anything is resolved."""
-    unknown = [key for key in cfg if key != "hydra" and key not in TOP_LEVEL]
+    unknown = [key for key in cfg if key not in ("hydra", "experiment") and key not in TOP_LEVEL]
     if unknown:
         raise ConfigError(str(unknown[0]), "no such key; allowed: " + ", ".join(
             key for key in cfg if key in TOP_LEVEL))

@@ -67,7 +67,8 @@ def start_sweep(sweep_dir):
 def list_members(sweep_dir, folders):
     """Add ``folders`` to the member list of ``sweep_dir``."""
     sweep_dir = Path(sweep_dir).resolve()
-    with open(open_no_link(sweep_dir / MEMBER_LIST, os.O_WRONLY | os.O_APPEND), "a") as out:
+    flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
+    with open(open_no_link(sweep_dir / MEMBER_LIST, flags), "a") as out:
         out.writelines(f"{os.path.relpath(Path(f).resolve(), sweep_dir)}\n" for f in folders)
 
 
