@@ -91,3 +91,20 @@ def test_step_plan_is_checked(t_final, dt, every, match):
     with pytest.raises(ValueError, match=match):
         simulate(TwoLinkArm.create(), PD.create(jnp.eye(2), jnp.eye(2)), Sinusoid.lewis(),
                  t_final=t_final, dt=dt, every=every)
+
+
+def test_short_horizons_of_one_structure_share_one_executable():
+    """A run of one segment pads its blocks to a power of two: 0.05 s, 0.08 s and 0.1 s of one
+    structure (11, 17 and 21 samples: 16, 32 and 32 blocks) compile twice, not three times, and
+    the padded run keeps exactly its own samples."""
+    import jax.numpy as jnp
+
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    parts = TwoLinkArm.create(), PD.create(21.0 * jnp.eye(2), 5.0 * jnp.eye(2)), Sinusoid.lewis()
+    runs = [simulate(*parts, t_final=t, dt=1e-3, every=5, final_window=0.01)
+            for t in (0.08, 0.1, 0.05)]
+    assert [r.n_samples for r in runs] == [17, 21, 11]
+    assert runs[1].compile_seconds == 0.0  # the executable of 0.08 s
+    np.testing.assert_array_equal(runs[1]["e"][:17], runs[0]["e"])
