@@ -263,7 +263,8 @@ def test_readme_and_bench_sweep_1000_members():
 def test_optuna_sweep_log_has_no_alembic_lines_or_colour_codes(tmp_path):
     result = nnfb("run", "experiment=tune_pd_optuna", "sim.t_final=0.2",
                   "record.final_window=0.1", "hydra.sweeper.n_trials=2",
-                  "hydra.sweeper.n_jobs=2", cwd=tmp_path)
+                  "hydra.sweeper.n_jobs=2", cwd=tmp_path,
+                  process=True)  # Optuna's log handler keeps the stream of its first import
     out = result.stdout + result.stderr
     assert result.returncode == 0, out
     assert "A new study created" in out  # Optuna's own line, now without colour
