@@ -102,9 +102,13 @@ def test_short_horizons_of_one_structure_share_one_executable():
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
 
+    from nnfbctl.engine import simulate as engine
+
     parts = TwoLinkArm.create(), PD.create(21.0 * jnp.eye(2), 5.0 * jnp.eye(2)), Sinusoid.lewis()
+    engine._compiled.clear()  # this process's executables: what this test compiles is counted
     runs = [simulate(*parts, t_final=t, dt=1e-3, every=5, final_window=0.01)
             for t in (0.08, 0.1, 0.05)]
     assert [r.n_samples for r in runs] == [17, 21, 11]
+    assert runs[0].compile_seconds > 0 and runs[2].compile_seconds > 0
     assert runs[1].compile_seconds == 0.0  # the executable of 0.08 s
     np.testing.assert_array_equal(runs[1]["e"][:17], runs[0]["e"])

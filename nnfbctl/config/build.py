@@ -294,6 +294,8 @@ def check_interpolations(cfg):
         for key in node.keys() if isinstance(node, DictConfig) else range(len(node)):
             child = node._get_node(key)
             path = f"{prefix}{key}"
+            if path == "hydra":  # Hydra's settings, checked where they are composed
+                continue
             if isinstance(child, DictConfig | ListConfig):
                 walk(child, path + ".")
             elif isinstance(child._value(), str):

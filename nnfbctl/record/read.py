@@ -77,8 +77,12 @@ def read_parquet(path, columns=None):
     try:
         return pq.read_table(path, columns=columns)
     except (pa.ArrowException, OSError) as ex:
-        reason = str(ex).strip().splitlines()[0] if str(ex).strip() else type(ex).__name__
-        raise UnreadableFile(path, f"not a complete Parquet file ({reason})") from None
+        raise _not_parquet(path, ex) from None
+
+
+def _not_parquet(path, ex):
+    reason = str(ex).strip().splitlines()[0] if str(ex).strip() else type(ex).__name__
+    return UnreadableFile(path, f"not a complete Parquet file ({reason})")
 
 
 def read_parquet_metadata(path):
@@ -89,7 +93,7 @@ def read_parquet_metadata(path):
     try:
         return pq.read_schema(path).metadata or {}
     except (pa.ArrowException, OSError) as ex:
-        raise UnreadableFile(path, f"not a complete Parquet file ({ex})") from None
+        raise _not_parquet(path, ex) from None
 
 
 def json_field(path, raw, default):
