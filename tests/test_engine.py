@@ -99,10 +99,9 @@ def test_short_horizons_of_one_structure_share_one_executable():
     the padded run keeps exactly its own samples."""
     import jax.numpy as jnp
 
+    from nnfbctl.engine import simulate as engine
     from nnfbctl.plants.twolink import TwoLinkArm
     from nnfbctl.references.sinusoid import Sinusoid
-
-    from nnfbctl.engine import simulate as engine
 
     parts = TwoLinkArm.create(), PD.create(21.0 * jnp.eye(2), 5.0 * jnp.eye(2)), Sinusoid.lewis()
     engine._compiled.clear()  # this process's executables: what this test compiles is counted
