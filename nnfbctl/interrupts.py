@@ -2,7 +2,10 @@
 
 Both stop a run or a sweep as Ctrl-C does (a ``KeyboardInterrupt``: what is finished is kept,
 the rest is recorded as interrupted), and the exit status tells which came: 130 or 143. While a
-run folder's outputs are written, both are held and acted on once the folder is complete.
+run folder's outputs are written, both are held and acted on once the folder is complete; so
+they are while JAX traces and compiles a simulation, where an exception raised inside JAX's own
+code leaves its tracing state half-changed (what is compiled after it, in the clean-up of an
+interrupted sweep, could abort inside LLVM or crash the process at exit).
 """
 
 import signal
@@ -46,7 +49,8 @@ def exit_status():
 
 
 class HeldInterrupt(KeyboardInterrupt):
-    """A stop signal that came while outputs were written, raised once they are complete."""
+    """A stop signal that came while outputs were written (or a simulation was compiled), raised
+    once they are complete."""
 
 
 @contextmanager

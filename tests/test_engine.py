@@ -83,6 +83,27 @@ def test_interrupted_run_keeps_finished_segments():
     assert np.all(np.isfinite(traj["q"]))
 
 
+def test_a_stop_signal_while_compiling_is_raised_once_the_executable_is_built():
+    """Ctrl-C while a simulation is traced and compiled stops the run after compiling, not
+    inside JAX (an exception there leaves its tracing state half-changed)."""
+    import signal
+
+    from nnfbctl import interrupts
+    from nnfbctl.engine import simulate as engine
+
+    def doubled_after_ctrl_c(x):
+        signal.raise_signal(signal.SIGINT)
+        return 2.0 * x
+
+    with interrupts.handled():
+        with pytest.raises(interrupts.HeldInterrupt):
+            engine._compile(("ctrl-c test",), doubled_after_ctrl_c, np.ones(3))
+        assert interrupts.exit_status() == 130
+    compiled, seconds = engine._compile(("ctrl-c test",), doubled_after_ctrl_c, np.ones(3))
+    assert seconds == 0.0
+    np.testing.assert_array_equal(compiled(np.ones(3)), 2.0 * np.ones(3))
+
+
 @pytest.mark.parametrize("t_final,dt,every,match", [
     (1.0005, 1e-3, 1, "whole multiple"),
     (1.0, 1e-3, 7, "must divide"),

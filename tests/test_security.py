@@ -89,15 +89,22 @@ def test_experiment_file_cannot_run_code(tmp_path, experiment_file, body, key):
 
 
 def test_ray_runtime_env_hooks_are_refused(tmp_path, experiment_file):
+    """From a file, Hydra's settings are refused as a whole; on the command line, ``ray.init``
+    takes only its listed keys, so a runtime environment (whose hooks run code) is refused."""
     pytest.importorskip("hydra_plugins.hydra_ray_launcher", reason="the ray extra is not installed")
+    hook = "hydra.launcher.ray.init.runtime_env.worker_process_setup_hook"
     name = experiment_file("ray", "# @package _global_\nhydra:\n  launcher:\n    ray:\n"
                            "      init:\n        runtime_env:\n"
                            "          worker_process_setup_hook: os.system\n")
-    result = nnfb("run", "-m", "hydra/launcher=ray", f"experiment={name}", "sim.t_final=0.1",
-                  cwd=tmp_path)
-    assert result.returncode == 2
-    assert _one_error_line(result).startswith(
-        "nnfb: error: hydra.launcher.ray.init.runtime_env: refused")
+    from_file = nnfb("run", "-m", "hydra/launcher=ray", f"experiment={name}", "sim.t_final=0.1",
+                     cwd=tmp_path)
+    assert from_file.returncode == 2
+    assert _one_error_line(from_file).startswith(f"nnfb: error: {hook}: refused in ")
+    from_command_line = nnfb("run", "-m", "hydra/launcher=ray", f"+{hook}=os.system",
+                             "sim.t_final=0.1", cwd=tmp_path)
+    assert from_command_line.returncode == 2
+    assert _one_error_line(from_command_line).startswith(
+        "nnfb: error: hydra.launcher.ray.init.runtime_env: refused; allowed: ")
 
 
 def test_sweep_members_cannot_run_code(tmp_path):

@@ -21,6 +21,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from nnfbctl import interrupts
 from nnfbctl.engine import closed_loop, statistics
 from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.engine.integrators import SINGLE_STEPPERS, STEPPERS
@@ -219,10 +220,11 @@ def _compile(kind, fn, *args):
         _compiled.move_to_end(key)
         return _compiled[key], 0.0
     start = time.perf_counter()
-    compiled = jax.jit(fn).lower(*args).compile()
-    _compiled[key] = compiled
-    if len(_compiled) > COMPILED_KEPT:
-        _compiled.popitem(last=False)
+    with interrupts.held():  # stopping inside JAX's tracing can leave its state half-changed
+        compiled = jax.jit(fn).lower(*args).compile()
+        _compiled[key] = compiled
+        if len(_compiled) > COMPILED_KEPT:
+            _compiled.popitem(last=False)
     return compiled, time.perf_counter() - start
 
 
