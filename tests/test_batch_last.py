@@ -20,8 +20,9 @@ MEMBERS = 5
 def per_member(A, x, shared, key_data):
     """One member's computation, touching the rewritten operations (size-1 broadcasting,
     reductions, a nested jit, pad, concatenate, stack, slices, transpose, reshape, select with
-    a scalar predicate, integer powers, the logistic) and some that go through jax.vmap (a dot,
-    a cumulative sum, random bits)."""
+    a scalar predicate, integer powers, the logistic, a scan whose carry starts shared and whose
+    sequence is the member's) and some that go through jax.vmap (a dot, a cumulative sum,
+    random bits)."""
     Ax = jnp.sum(A * x[None, :], axis=1)
     norm = jnp.linalg.norm(A)
     padded = jnp.pad(jax.nn.sigmoid(Ax), (1, 0), constant_values=1.0)
@@ -29,8 +30,16 @@ def per_member(A, x, shared, key_data):
     square = (A.T @ A).reshape(-1)[1:3] ** 2
     chosen = jnp.where(norm > 2.0, joined[:3], -joined[:3])
     noise = held_normal(key_data, 0.37, 0.1, (2,))
+
+    def accumulate(total, row):
+        total = 0.5 * total + jnp.tanh(row) * shared[0]
+        return total, total * row
+
+    scan_carry, scan_stacked = jax.lax.scan(accumulate, jnp.ones(2),
+                                            jnp.stack([x, 2.0 * x, x * x]))
     return {"joined": joined * shared[1], "square": square, "chosen": chosen,
-            "cumulative": jnp.cumsum(x) + noise, "constant": shared}
+            "cumulative": jnp.cumsum(x) + noise, "constant": shared,
+            "scan_carry": scan_carry, "scan_stacked": scan_stacked}
 
 
 def members_data():

@@ -10,8 +10,10 @@ every operation is one contiguous loop over them, which the compiler vectorizes.
 function once for one member and re-evaluates its jaxpr on arrays of shape
 ``logical_shape + (members,)``: elementwise operations, broadcasts, reductions, slices, pads,
 reshapes, concatenations and transposes carry the trailing axis along by adjusting their
-parameters; calls (``jit``, custom derivatives) are evaluated inline; any other primitive is
-applied through ``jax.vmap`` of that one operation (correct, with a transpose around it).
+parameters; calls (``jit``, custom derivatives) are evaluated inline; a ``scan`` (the stages of
+a rolled Runge-Kutta step) is a scan of its body evaluated the same way, every carry batched;
+any other primitive is applied through ``jax.vmap`` of that one operation (correct, with a
+transpose around it).
 The math of the components stays written once, for one trajectory.
 
 It is used for forward simulation only: a custom derivative rule inside is evaluated as its
@@ -113,6 +115,8 @@ def _apply(eqn, ins, size):
         inner = params[INLINE_CALLS[name]]
         jaxpr, consts = (inner.jaxpr, inner.consts) if hasattr(inner, "consts") else (inner, ())
         return _evaluate(jaxpr, consts, ins, size)
+    if name == "scan":
+        return _scan(eqn, ins, size)
     if (name in WHOLE_REDUCTIONS and ins[0][1] and len(params["axes"]) == ins[0][0].ndim - 1 > 0
             and 0 < ins[0][0].shape[-2] <= MAX_TREE_SIZE):
         return _reduce_whole(eqn, ins)
@@ -222,6 +226,30 @@ def _stack(eqn, ins, size, params):
 RULES = {"broadcast_in_dim": _broadcast_in_dim, "reshape": _reshape, "slice": _slice,
          "pad": _pad, "transpose": _transpose, "stack": _stack,
          **{name: _unchanged for name in REDUCTIONS | {"squeeze", "rev", "concatenate", "split"}}}
+
+
+def _scan(eqn, ins, size):
+    """A ``lax.scan`` whose body is evaluated members-last: the carries are batched from the
+    start (so that their type is the same in every iteration), a batched sequence keeps its
+    members last (its leading axis is the scan's), and so does every stacked output."""
+    params = eqn.params
+    closed, n_consts, n_carry = params["jaxpr"], params["num_consts"], params["num_carry"]
+    body_in, body_out = closed.jaxpr.invars, closed.jaxpr.outvars
+    consts, init, sequences = ins[:n_consts], ins[n_consts:n_consts + n_carry], ins[
+        n_consts + n_carry:]
+    init = [_as_batched(v, b, var.aval, size) for (v, b), var in
+            zip(init, body_in[n_consts:n_consts + n_carry])]
+    sequence_batched = [b for _, b in sequences]
+
+    def body(carry, xs):
+        outs = _evaluate(closed.jaxpr, closed.consts,
+                         [*consts, *((c, True) for c in carry), *zip(xs, sequence_batched)], size)
+        batched = [_as_batched(v, b, var.aval, size) for (v, b), var in zip(outs, body_out)]
+        return batched[:n_carry], batched[n_carry:]
+
+    carry, stacked = lax.scan(body, init, [v for v, _ in sequences], length=params["length"],
+                              reverse=params["reverse"], unroll=params["unroll"])
+    return [(v, True) for v in (*carry, *stacked)]
 
 
 def _through_vmap(eqn, ins, size):

@@ -34,11 +34,12 @@ def rk4_step(f, t, y, dt, has_aux=False):
 def rk4_step_rolled(f, t, y, dt, has_aux=False):
     """:func:`rk4_step` with its last three stages as one loop body (``lax.scan`` of length 3
     over the stage offsets ``dt/2, dt/2, dt`` and weights ``2, 2, 1``): the same sums in the same
-    order, but XLA is given the closed loop twice instead of four times. For one trajectory this
-    halves the compilation of a six-link arm (4.9 s to 2.3 s, W1 1.8 s to 1.2 s) at the same or
-    better speed; results agree with :func:`rk4_step` to round-off (fusion differs), not bit for
-    bit. Batched runs keep :func:`rk4_step`, whose members-last evaluation has no rule for a
-    loop inside a step."""
+    order, but XLA is given the closed loop twice instead of four times. The engine's ``rk4``:
+    for one trajectory it halves the compilation of a six-link arm (4.9 s to 2.3 s, W1 1.8 s to
+    1.2 s) at the same or better speed; for a batch (the members-last evaluation maps the loop's
+    body) it compiles 2-3 times faster and runs about twice as fast (64 W1 members: 1.7-2.0 s
+    to 0.92 s warm; 64 W3 members: 12.5 s to 6-8 s). Results agree with :func:`rk4_step` to
+    round-off (fusion differs), not bit for bit."""
     k1, aux = f(t, y) if has_aux else (f(t, y), None)
     g = (lambda s, v: f(s, v)[0]) if has_aux else f
 
@@ -61,5 +62,4 @@ def map_step(f, t, y, dt, has_aux=False):
     return (y_next, aux) if has_aux else y_next
 
 
-STEPPERS = {"rk4": rk4_step, "euler": euler_step, "map": map_step}
-SINGLE_STEPPERS = {**STEPPERS, "rk4": rk4_step_rolled}  # one trajectory (see rk4_step_rolled)
+STEPPERS = {"rk4": rk4_step_rolled, "euler": euler_step, "map": map_step}

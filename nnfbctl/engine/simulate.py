@@ -24,7 +24,7 @@ import numpy as np
 from nnfbctl import interrupts
 from nnfbctl.engine import closed_loop, statistics
 from nnfbctl.engine.batch_last import vmap_last
-from nnfbctl.engine.integrators import SINGLE_STEPPERS, STEPPERS
+from nnfbctl.engine.integrators import STEPPERS
 from nnfbctl.errors import ConfigError, show
 from nnfbctl.pytree import leaf
 
@@ -108,7 +108,7 @@ def step_count(t_final, dt, every):
 def _advance(method, sampling, batch):
     """One integrator step from grid point ``k``: ``(components, k, y, dt) -> (y_next,
     signals at k)``, mapped over the members (last axis) of a batch."""
-    step = (STEPPERS if batch is not None else SINGLE_STEPPERS)[method]
+    step = STEPPERS[method]
 
     def advance(components, k, y, dt):
         plant, controller, reference = components
