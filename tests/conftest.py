@@ -1,4 +1,5 @@
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -105,6 +106,18 @@ def experiment_file():
     yield write
     for path in written:
         path.unlink()
+
+
+def pytest_configure(config):
+    # A suite started in the background (``make test &``) inherits an ignored SIGINT, which nnfb
+    # rightly keeps ignoring (as nohup asks); the tests that press Ctrl-C on a command need it
+    # delivered as a terminal would, in this process and the commands it starts.
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if os.environ.get("NNFB_COMPILE_PROFILE"):  # the suite's profile (tests/compile_profile.py)
+        from compile_profile import CompileProfile
+
+        config.pluginmanager.register(CompileProfile(os.environ["NNFB_COMPILE_PROFILE"]))
 
 
 def pytest_collection_modifyitems(config, items):

@@ -91,15 +91,21 @@ REFUSED = {
 }
 
 
-def expected_refusal(plant, controller):
-    """The message of the pair's expected refusal, or ``None`` when the pair must run
-    (``controller=none`` runs on every plant)."""
+def refusal_rule(plant, controller):
+    """The entry of :data:`REFUSED` that decides the pair, or ``None`` (``controller=none``
+    runs on every plant)."""
     if controller == "none":
         return None
     for key in ((plant, controller), (plant, "*"), ("*", controller)):
         if key in REFUSED:
-            return REFUSED[key]
+            return key
     return None
+
+
+def expected_refusal(plant, controller):
+    """The message of the pair's expected refusal, or ``None`` when the pair must run."""
+    rule = refusal_rule(plant, controller)
+    return None if rule is None else REFUSED[rule]
 
 
 @functools.cache
@@ -129,7 +135,30 @@ def run(setup, **kwargs):
                     **{**short(setup), **kwargs})
 
 
-@pytest.mark.parametrize("plant, controller", [p for p in PAIRS if expected_refusal(*p)])
+def refusal_representatives(refused):
+    """The refused pairs that ``make test`` checks: in order, each pair that is the first of its
+    entry of :data:`REFUSED`, of its plant or of its controller (every rule, every plant that
+    refuses and every controller that is refused, at least once)."""
+    seen, chosen = set(), set()
+    for plant, controller in refused:
+        marks = {("rule", refusal_rule(plant, controller)), ("plant", plant),
+                 ("controller", controller)}
+        if marks - seen:
+            chosen.add((plant, controller))
+            seen |= marks
+    return chosen
+
+
+REFUSED_PAIRS = [p for p in PAIRS if expected_refusal(*p)]
+REPRESENTATIVE_REFUSALS = refusal_representatives(REFUSED_PAIRS)
+REFUSAL_MATRIX = pytest.mark.full("the whole refusal matrix: make test checks every entry of "
+                                  "REFUSED, every plant and every controller once "
+                                  "(refusal_representatives)")
+
+
+@pytest.mark.parametrize("plant, controller", [
+    pair if pair in REPRESENTATIVE_REFUSALS else pytest.param(*pair, marks=REFUSAL_MATRIX)
+    for pair in REFUSED_PAIRS])
 def test_expected_refusals(plant, controller):
     with pytest.raises(ConfigError, match=expected_refusal(plant, controller)):
         build(compose_pair(plant, controller))

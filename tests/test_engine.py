@@ -96,8 +96,9 @@ def test_a_stop_signal_while_compiling_is_raised_once_the_executable_is_built():
         return 2.0 * x
 
     with interrupts.handled():
-        with pytest.raises(interrupts.HeldInterrupt):
+        with pytest.raises(KeyboardInterrupt) as stopped:
             engine._compile(("ctrl-c test",), doubled_after_ctrl_c, np.ones(3))
+        assert not isinstance(stopped.value, interrupts.HeldInterrupt)  # no output was written
         assert interrupts.exit_status() == 130
     compiled, seconds = engine._compile(("ctrl-c test",), doubled_after_ctrl_c, np.ones(3))
     assert seconds == 0.0

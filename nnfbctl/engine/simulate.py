@@ -220,11 +220,14 @@ def _compile(kind, fn, *args):
         _compiled.move_to_end(key)
         return _compiled[key], 0.0
     start = time.perf_counter()
-    with interrupts.held():  # stopping inside JAX's tracing can leave its state half-changed
-        compiled = jax.jit(fn).lower(*args).compile()
-        _compiled[key] = compiled
-        if len(_compiled) > COMPILED_KEPT:
-            _compiled.popitem(last=False)
+    try:
+        with interrupts.held():  # stopping inside JAX's tracing can leave its state half-changed
+            compiled = jax.jit(fn).lower(*args).compile()
+            _compiled[key] = compiled
+            if len(_compiled) > COMPILED_KEPT:
+                _compiled.popitem(last=False)
+    except interrupts.HeldInterrupt:  # before the run: nothing of it to keep
+        raise KeyboardInterrupt from None
     return compiled, time.perf_counter() - start
 
 
