@@ -114,7 +114,9 @@ def pytest_configure(config):
     # delivered as a terminal would, in this process and the commands it starts.
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.default_int_handler)
-    if os.environ.get("NNFB_COMPILE_PROFILE"):  # the suite's profile (tests/compile_profile.py)
+    in_worker = "PYTEST_XDIST_WORKER" in os.environ or not getattr(config.option,
+                                                                     "numprocesses", None)
+    if os.environ.get("NNFB_COMPILE_PROFILE") and in_worker:  # tests/compile_profile.py
         from compile_profile import CompileProfile
 
         config.pluginmanager.register(CompileProfile(os.environ["NNFB_COMPILE_PROFILE"]))
