@@ -10,6 +10,7 @@ identities, every reference's derivatives are those of its position, every exper
 and runs for a short horizon.
 """
 
+import copy
 import functools
 import itertools
 
@@ -125,6 +126,20 @@ def compose_pair(plant, controller, *overrides):
                     *time_domain(plant), *overrides])
 
 
+@functools.cache
+def _composed_pair(plant, controller, actuator):
+    return compose_pair(plant, controller, f"actuator={actuator}")
+
+
+def pair_with_gain(plant, controller, actuator, kv=None):
+    """The composed pair (one composition per pair, shared by its tests: Hydra's is a quarter
+    second), a copy with ``gains.Kv`` set when ``kv`` is given."""
+    cfg = copy.deepcopy(_composed_pair(plant, controller, actuator))
+    if kv is not None:
+        cfg.gains.Kv = kv
+    return cfg
+
+
 def short(setup):
     """The short horizon, with the setup's integrator (``map`` for a discrete-time plant)."""
     return {**SHORT, "method": setup.sim["integrator"]}
@@ -206,8 +221,7 @@ FULL = first_cases()
 
 
 def batch_of_three(plant, controller, actuator):
-    setups = [build(compose_pair(plant, controller, f"gains.Kv={kv}", f"actuator={actuator}"))
-              for kv in (20, 25, 30)]
+    setups = [build(pair_with_gain(plant, controller, actuator, kv)) for kv in (20, 25, 30)]
     batch = simulate_batch([s.plant for s in setups], [s.controller for s in setups],
                            [s.reference for s in setups], **short(setups[0]))
     return setups, batch
@@ -224,7 +238,7 @@ FULL_MATRIX = pytest.mark.full("the whole pair matrix as runs: make test builds 
 def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actuator):
     """Every pair builds; its right-hand side has the state's structure and shapes, and the
     signals it logs carry the roles the pair declares (traced, not compiled)."""
-    setup = build(compose_pair(plant, controller, f"actuator={actuator}"))
+    setup = build(pair_with_gain(plant, controller, actuator))
     components = (setup.plant, setup.controller, setup.reference)
     state = jax.eval_shape(closed_loop.initial_state, setup.plant, setup.controller)
     rate, logged = jax.eval_shape(closed_loop.stage, components, 0.0, state)
@@ -239,7 +253,8 @@ def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actua
 # components whose first-partner run is the compile-heaviest of the suite and is run in make test
 # by their claim test anyway
 RUN_BY_THEIR_CLAIM = {("twolink", "anfis", "none"): pytest.mark.full(
-    "anfis's batched run compiles for over a minute; make test runs anfis in its claim "
+    "anfis's batched run compiles for 15-25 s (the rest of the walk, 1-5 s each); make test "
+    "runs anfis in its claim "
     "(test_claims_fuzzy.py::test_anfis_recovers_from_the_load_change_that_computed_torque_does_not)"
     " and batches it at one stage here")}
 
@@ -275,8 +290,7 @@ def test_component_batches_and_differentiates_at_one_stage(plant, controller, ac
     from nnfbctl.engine.batch_last import vmap_last
     from nnfbctl.engine.simulate import stack_components
 
-    setups = [build(compose_pair(plant, controller, f"gains.Kv={kv}", f"actuator={actuator}"))
-              for kv in (20, 25, 30)]
+    setups = [build(pair_with_gain(plant, controller, actuator, kv)) for kv in (20, 25, 30)]
     members = [(s.plant, s.controller, s.reference) for s in setups]
     states = [closed_loop.initial_state(s.plant, s.controller) for s in setups]
     t = 0.01

@@ -239,6 +239,34 @@ def test_an_integer_beyond_int64_in_an_override_is_a_float_column(tmp_path):
     assert table.column("gains.Kv").to_pylist() == [1.0, 1e23]
 
 
+@pytest.mark.parametrize("written, read", [
+    ("1e-300", 1e-300),  # a number for Hydra; YAML 1.1 takes it for text
+    ("2E+3", 2000.0),
+    ("20", 20.0),
+])
+def test_a_swept_number_is_a_number_column_as_hydra_reads_it(tmp_path, written, read):
+    """The summary reads each member's overrides with Hydra's grammar (which ran the sweep),
+    not YAML's: a column of numbers is a float column; a quoted value stays text."""
+    import json
+
+    from nnfbctl.sweep.summary import collect, to_table
+
+    folders = []
+    for i, value in enumerate(("5", written, '"abc"')):
+        member = tmp_path / str(i)
+        (member / ".hydra").mkdir(parents=True)
+        (member / ".hydra" / "overrides.yaml").write_text(
+            f"- gains.Lam={value}\n- +note={value}\n")
+        (member / "metrics.json").write_text(json.dumps({"status": "ok"}))
+        folders.append(member)
+    table = to_table(collect(folders[:2]))
+    assert str(table.schema.field("gains.Lam").type) == "double"
+    assert table.column("gains.Lam").to_pylist() == [5.0, read]
+    assert table.column("note").to_pylist() == [5.0, read]
+    mixed = to_table(collect(folders))
+    assert mixed.column("gains.Lam").to_pylist()[2] == '"abc"'
+
+
 def test_a_number_beyond_a_float_makes_a_text_column():
     from nnfbctl.sweep.summary import to_table
 

@@ -7,6 +7,7 @@ returned, listed in ``.nnfb-members`` as each launch returns: a sweep folder use
 the member folders of the earlier sweep that the new one does not overwrite, and they are not
 the new sweep's."""
 
+import functools
 import json
 import logging
 import os
@@ -14,7 +15,6 @@ import sys
 import traceback
 from pathlib import Path
 
-import yaml
 from hydra.experimental.callback import Callback
 from omegaconf import OmegaConf
 
@@ -38,14 +38,31 @@ def _flatten(prefix, value, out):
         out[prefix] = value
 
 
+@functools.cache
+def _override_parser():
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    return OverridesParser.create()
+
+
+def override_value(text):
+    """The value of one override as Hydra read it (``1e-300`` is a number for Hydra, a string
+    for YAML 1.1), the text itself where Hydra's grammar does not take it as plain data."""
+    from hydra.errors import HydraException
+
+    try:
+        value = _override_parser().parse_override(f"key={text}").value()
+        json.dumps(value)
+    except (HydraException, TypeError, ValueError):
+        return text
+    return value
+
+
 def read_overrides(member):
     out = {}
     for item in read_yaml_list(member / ".hydra" / "overrides.yaml"):
         key, _, value = item.partition("=")
-        try:
-            out[key.lstrip("+~")] = yaml.safe_load(value) if value else None
-        except yaml.YAMLError:
-            out[key.lstrip("+~")] = value
+        out[key.lstrip("+~")] = override_value(value) if value else None
     return out
 
 
