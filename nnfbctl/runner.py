@@ -6,7 +6,7 @@ import threading
 from pathlib import Path
 
 from nnfbctl import interrupts
-from nnfbctl.config.build import build, config_text, job_config
+from nnfbctl.config.build import build, config_text, interpolation_sources, job_config
 from nnfbctl.engine.simulate import simulate
 from nnfbctl.paths import display_path
 from nnfbctl.progress import progress_bar
@@ -113,7 +113,7 @@ def preload(module):
 
 def run_experiment(cfg, out_dir, choices=None):
     job = job_config(cfg)
-    setup = build(job, choices)
+    setup = build(job, choices, follows=interpolation_sources(cfg))
     if "rerun" in setup.record["sinks"]:
         preload("rerun")
     traj = run_simulation(setup)

@@ -412,3 +412,35 @@ def test_an_interpolation_chain_is_refused_before_it_is_resolved(tmp_path, prefi
     result = nnfb("run", *doubling_chain(prefix), *SHORT, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     assert result.stderr.startswith(message), result.stderr
+
+
+def test_a_refused_value_is_named_by_the_key_the_user_set(tmp_path):
+    """nn_discrete's ``sample_period: ${.T}`` follows ``T``: a bad ``controller.T`` is refused
+    as ``controller.T``, saying which key follows it, alone and as a sweep member."""
+    single = nnfb("run", "controller=nn_discrete", "controller.T=-1", "sim.t_final=0.1",
+                  cwd=tmp_path)
+    assert single.returncode == 2
+    assert single.stderr.strip() == ("nnfb: error: controller.T: must be > 0, got -1 "
+                                     "(controller.sample_period follows it)")
+    sweep = nnfb("run", "-m", "controller=nn_discrete", "controller.T=-1,0.0033",
+                 "sim.t_final=0.1", "record.sinks=[metrics]", "hydra.sweep.dir=sweep", cwd=tmp_path)
+    assert sweep.returncode == 1
+    errors = [json.loads((tmp_path / "sweep" / str(i) / "metrics.json").read_text())["error"]
+              for i in (0, 1)]
+    assert errors == ["controller.T: must be > 0, got -1 (controller.sample_period follows it)",
+                      "controller.T: must be a whole multiple of sim.dt=0.001 "
+                      "(controller.sample_period follows it)"]
+
+
+def test_interpolation_sources_resolve_relative_and_absolute_keys():
+    from omegaconf import OmegaConf
+
+    from nnfbctl.config.build import interpolation_sources
+
+    cfg = OmegaConf.create({"sim": {"seed": 3}, "hydra": {"x": "${sim.seed}"},
+                            "controller": {"T": 0.1, "period": "${.T}", "seed": "${sim.seed}",
+                                           "inner": {"up": "${..T}", "scaled": "${.a}x"},
+                                           "none": None}})
+    assert interpolation_sources(cfg) == {"controller.period": "controller.T",
+                                          "controller.seed": "sim.seed",
+                                          "controller.inner.up": "controller.T"}

@@ -323,6 +323,29 @@ def check_interpolations(cfg):
 INTERPOLATION = re.compile(r"\$\{([A-Za-z_][\w.]*)\}")
 
 
+SIMPLE_INTERPOLATION = re.compile(r"^\$\{(\.*)([A-Za-z_][\w.]*)\}$")
+
+
+def interpolation_sources(node, prefix=()):
+    """``{key: source}`` for every value of ``node`` that is exactly ``${other}`` (absolute or
+    relative), dotted paths from the root: a refusal of ``controller.sample_period: ${.T}``
+    names ``controller.T``, the key the user sets."""
+    found = {}
+    for key in node:
+        if not prefix and key == "hydra":
+            continue
+        path, child = (*prefix, str(key)), node._get_node(key)
+        if OmegaConf.is_interpolation(node, key):
+            match = SIMPLE_INTERPOLATION.match(str(child._value()))
+            if match:
+                dots, target = match.groups()
+                base = prefix[:len(prefix) - len(dots) + 1] if dots else ()
+                found[".".join(path)] = ".".join((*base, target))
+        elif isinstance(child, DictConfig) and not child._is_none():
+            found.update(interpolation_sources(child, path))
+    return found
+
+
 def job_config(cfg):
     """The job's config resolved to plain dicts and lists, without Hydra's own node; a key no
     primary config has is refused before anything is resolved."""
@@ -436,11 +459,25 @@ def check_compatible(plant, controller, choices):
                           "plant does not provide")
 
 
-def build(cfg, choices=None):
+def build(cfg, choices=None, follows=None):
     """Check the whole config and build the components of one run. ``cfg`` is the composed
     config or its :func:`job_config`; ``choices`` (the config-group options) name components in
-    messages."""
+    messages; ``follows`` (:func:`interpolation_sources`, found from ``cfg`` when it is the
+    composed config) moves a refusal to the key its value came from."""
+    if follows is None and not isinstance(cfg, dict):
+        follows = interpolation_sources(cfg)
     job = cfg if isinstance(cfg, dict) else job_config(cfg)
+    try:
+        return _build(job, choices)
+    except ConfigError as error:
+        source = (follows or {}).get(error.key) if error.key else None
+        if source is None:
+            raise
+        raise ConfigError(source, f"{str(error).split(': ', 1)[-1]} ({error.key} follows it)",
+                          absolute=True) from None
+
+
+def _build(job, choices):
     check_keys(job)
     check_targets(job)
     check_finite(job)

@@ -10,7 +10,7 @@ from enum import Enum
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from nnfbctl.config.build import build, config_text, job_config
+from nnfbctl.config.build import build, config_text, interpolation_sources, job_config
 
 MISSING = object()
 
@@ -74,6 +74,7 @@ class ResolvedBase:
     def __init__(self, cfg):
         self.cfg = cfg
         self.job = job_config(cfg)
+        self.follows = interpolation_sources(cfg)
         raw = {}
         for key in self.job:
             node = cfg._get_node(key)
@@ -136,5 +137,5 @@ def build_member(m, base, values, metrics_only):
     job = base.member_job(values)
     m.config_yaml = config_text(job)
     m.objective = job.get("objective")
-    m.setup = build(job, m.choices)
+    m.setup = build(job, m.choices, follows=base.follows)
     m.phase = Phase.BUILT
