@@ -24,6 +24,13 @@ class ConfigError(ValueError):
         return ConfigError(key, str(self).split(": ", 1)[-1] if self.key else str(self))
 
 
+def allowed(names):
+    """``allowed: a, b`` for a message, or ``no keys are allowed here`` for an empty list (a
+    component without parameters), never an empty list."""
+    names = [str(n) for n in names]
+    return f"allowed: {', '.join(names)}" if names else "no keys are allowed here"
+
+
 def show(value):
     """A value as a message shows it: numbers in ``%g`` unless that rounds them (never a
     300-digit expansion), lists and arrays as lists, strings quoted."""

@@ -17,6 +17,7 @@ from omegaconf.errors import (
 )
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.errors import allowed as allowed_names
 from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR, display_path
 from nnfbctl.record.atomic import WriteError
 
@@ -89,7 +90,7 @@ def _missing_key(ex):
         return None
     parent = cause.parent_node
     allowed = [k for k in parent.keys() if k not in ("hydra", "_target_")] if parent else []
-    return f"{key.group(1)}: no such key; allowed: {', '.join(map(str, allowed))}"
+    return f"{key.group(1)}: no such key; {allowed_names(allowed)}"
 
 
 def exit_code(ex):

@@ -444,3 +444,11 @@ def test_interpolation_sources_resolve_relative_and_absolute_keys():
     assert interpolation_sources(cfg) == {"controller.period": "controller.T",
                                           "controller.seed": "sim.seed",
                                           "controller.inner.up": "controller.T"}
+
+
+@pytest.mark.parametrize("override", ["+actuator.x=1", "actuator.x=1"])
+def test_a_key_of_a_component_without_parameters_is_refused_without_an_empty_list(
+        tmp_path, override):
+    result = nnfb("run", override, "sim.t_final=0.1", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip() == "nnfb: error: actuator.x: no such key; no keys are allowed here"

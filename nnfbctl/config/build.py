@@ -33,6 +33,7 @@ from nnfbctl.errors import (
     require_seed,
     show,
 )
+from nnfbctl.errors import allowed as allowed_names
 from nnfbctl.paths import EXPERIMENTS_DIR
 from nnfbctl.pytree import leaf
 
@@ -162,7 +163,7 @@ class Setup:
 
 
 def no_such_key(allowed):
-    return f"no such key; allowed: {', '.join(k for k in allowed if k != '_target_')}"
+    return f"no such key; {allowed_names(k for k in allowed if k != '_target_')}"
 
 
 def check_keys(job):

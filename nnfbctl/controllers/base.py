@@ -16,7 +16,14 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, gain_matrix, numeric_array, require_number, show
+from nnfbctl.errors import (
+    ConfigError,
+    allowed,
+    gain_matrix,
+    numeric_array,
+    require_number,
+    show,
+)
 from nnfbctl.linalg import mv
 from nnfbctl.protocols import Controller
 from nnfbctl.pytree import leaf
@@ -101,8 +108,7 @@ def nominal_model(model, nominal):
     for name, value in nominal.items():
         key = f"nominal.{name}"
         if name not in known:
-            raise ConfigError(key, f"not a parameter of the plant; allowed: "
-                              f"{', '.join(sorted(known))}")
+            raise ConfigError(key, f"not a parameter of the plant; {allowed(sorted(known))}")
         values.append(require_number(key, value))
     return model.with_parameters(tuple(nominal), values)
 
