@@ -112,7 +112,9 @@ def test_refused_run_names_the_key_and_leaves_no_folder(tmp_path, overrides, fra
 def test_broken_experiment_file_is_named(tmp_path, experiment_file, text, fragments):
     name = experiment_file("_test_broken", text)
     result = nnfb("run", *SHORT, f"experiment={name}", cwd=tmp_path)
-    assert_refused(result, tmp_path, f"experiment={name}: ", *fragments)
+    line = assert_refused(result, tmp_path, f"experiment={name}: ", *fragments)
+    if "does not start" in fragments[0]:
+        assert f"experiment={name}: experiments/{name}.yaml does not start" in line
 
 
 @pytest.mark.parametrize("args,fragment", [
@@ -452,3 +454,16 @@ def test_a_key_of_a_component_without_parameters_is_refused_without_an_empty_lis
     result = nnfb("run", override, "sim.t_final=0.1", cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.strip() == "nnfb: error: actuator.x: no such key; no keys are allowed here"
+
+
+def test_an_experiment_without_its_header_is_named_where_hydra_found_it(tmp_path):
+    """An experiment of a search path (not nnfb's experiments/) that lacks the package line is
+    reported with its own file."""
+    (tmp_path / "mine" / "experiment").mkdir(parents=True)
+    (tmp_path / "mine" / "experiment" / "headless.yaml").write_text("plant:\n  m1: 2.0\n")
+    result = nnfb("run", "experiment=headless", f"hydra.searchpath=[file://{tmp_path / 'mine'}]",
+                  "sim.t_final=0.1", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.startswith("nnfb: error: experiment=headless: "
+                                    "mine/experiment/headless.yaml does not start with the line "
+                                    "'# @package _global_'"), result.stderr

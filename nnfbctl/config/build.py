@@ -15,6 +15,7 @@ import math
 import re
 from dataclasses import dataclass
 from numbers import Number
+from pathlib import Path
 
 import jax
 import numpy as np
@@ -185,15 +186,33 @@ def check_keys(job):
                 raise ConfigError(f"{group}.{key}", no_such_key(allowed))
 
 
+def experiment_file(name, config_sources):
+    """Where Hydra found ``experiment/NAME.yaml``: the first folder of its search path that
+    holds it (nnfb's own experiments are shown as ``experiments/NAME.yaml``)."""
+    from nnfbctl.paths import CONF_DIR, display_path
+
+    for source in config_sources:
+        if source.get("schema") != "file":
+            continue
+        candidate = Path(source.path) / "experiment" / f"{name}.yaml"
+        if candidate.is_file():
+            if Path(source.path).resolve() == CONF_DIR.resolve():
+                return Path("experiments") / f"{name}.yaml"
+            return display_path(candidate)
+    return Path("experiments") / f"{name}.yaml"
+
+
 def experiment_header_error():
     """The experiment chosen (or, where Hydra's runtime is not at hand, the experiment files)
     without the package header."""
     if HydraConfig.initialized():
-        names = [HydraConfig.get().runtime.choices.get("experiment")]
+        runtime = HydraConfig.get().runtime
+        names = [runtime.choices.get("experiment")]
+        files = str(experiment_file(names[0], runtime.config_sources))
     else:
         names = [p.stem for p in sorted(EXPERIMENTS_DIR.glob("*.yaml"))
                  if not GLOBAL_PACKAGE.search(p.read_text())]
-    files = ", ".join(f"experiments/{name}.yaml" for name in names) or "the experiment file"
+        files = ", ".join(f"experiments/{name}.yaml" for name in names) or "the experiment file"
     key = f"experiment={names[0]}" if len(names) == 1 else "experiment"
     return ConfigError(key, f"{files} does not start with the line '# @package _global_', "
                        "without which its keys land under 'experiment.' and are ignored; add it")
