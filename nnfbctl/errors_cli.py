@@ -8,7 +8,7 @@ import traceback
 from pathlib import Path
 
 import yaml
-from hydra.errors import HydraException, MissingConfigException
+from hydra.errors import HydraException, MissingConfigException, OverrideParseException
 from omegaconf.errors import (
     ConfigAttributeError,
     ConfigKeyError,
@@ -111,6 +111,11 @@ def one_line(ex):
     if isinstance(ex, MissingConfigException) and ex.options is not None:
         missing = (ex.missing_cfg_file or "").replace("/", "=", 1)
         return f"{missing}: no such option; available: {', '.join(sorted(ex.options))}"
+    unparsed = _in_chain(ex, OverrideParseException)
+    if unparsed is not None:
+        reason = str(unparsed).splitlines()[0].rstrip(";")
+        return (f"{unparsed.override}: not an override Hydra can read ({reason}); quote a value "
+                "holding { } [ ] , = or spaces")
     missing_key = _missing_key(ex)
     if missing_key:
         return missing_key

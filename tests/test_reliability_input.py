@@ -467,3 +467,13 @@ def test_an_experiment_without_its_header_is_named_where_hydra_found_it(tmp_path
     assert result.stderr.startswith("nnfb: error: experiment=headless: "
                                     "mine/experiment/headless.yaml does not start with the line "
                                     "'# @package _global_'"), result.stderr
+
+
+@pytest.mark.parametrize("override, reason", [
+    ("sim.dt={_target_:", "no viable alternative at input '{_target_:'"),
+    ("gains.Kv=[1", "no viable alternative at input '[1'"),
+])
+def test_an_override_hydra_cannot_read_is_named(tmp_path, override, reason):
+    result = nnfb("run", override, "sim.t_final=0.1", cwd=tmp_path)
+    assert_refused(result, tmp_path, f"nnfb: error: {override}: not an override Hydra can read "
+                   f"({reason}); quote a value")
