@@ -159,7 +159,8 @@ def test_discrete_matches_continuous_at_small_T_and_error_grows_with_T():
     (["controller.sample_period=0.01"], "controller.T: nn_discrete updates once per sample"),
     (["controller.sample_period=null"], "controller.sample_period = null differs"),
     (["controller.T=0.05"], "controller.F: the per-sample rate F T must be < 1"),
-    (["controller.T=-1"], "controller.sample_period: must be > 0"),  # it follows T
+    (["controller.T=-1"], "controller.T: must be > 0, got -1 (controller.sample_period follows "
+                          "it)"),
 ])
 def test_discrete_constants_refused(overrides, fragment):
     with pytest.raises(ConfigError) as err:

@@ -313,7 +313,8 @@ def test_scalar_parameters_refuse_lists_and_unknown_keys_are_named(choice):
     for key in scalars:
         with pytest.raises(ConfigError, match=rf"^{group}\.{key}: must be (a number|an integer)"):
             build({**job, group: {**job[group], key: [1, 2]}})
-    with pytest.raises(ConfigError, match=rf"^{group}\.zzz: no such key; allowed: "):
+    with pytest.raises(ConfigError, match=rf"^{group}\.zzz: no such key; "
+                                          r"(allowed: \w|no keys are allowed here$)"):
         build({**job, group: {**job[group], "zzz": 1}})
 
 
