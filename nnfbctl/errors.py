@@ -16,12 +16,16 @@ class ConfigError(ValueError):
         self.absolute = absolute  # ``key`` is a whole path (``plant``), not under a group's
         super().__init__(f"{key}: {message}" if key else message)
 
+    @property
+    def detail(self):
+        """The message without its key."""
+        return str(self).split(": ", 1)[-1] if self.key else str(self)
+
     def under(self, prefix):
         """The same error with the key placed under a config group, e.g. ``plant.m1``."""
         if self.absolute:
             return self
-        key = f"{prefix}.{self.key}" if self.key else prefix
-        return ConfigError(key, str(self).split(": ", 1)[-1] if self.key else str(self))
+        return ConfigError(f"{prefix}.{self.key}" if self.key else prefix, self.detail)
 
 
 def allowed(names):

@@ -493,7 +493,7 @@ def build(cfg, choices=None, follows=None):
         source = (follows or {}).get(error.key) if error.key else None
         if source is None:
             raise
-        raise ConfigError(source, f"{str(error).split(': ', 1)[-1]} ({error.key} follows it)",
+        raise ConfigError(source, f"{error.detail} ({error.key} follows it)",
                           absolute=True) from None
 
 
