@@ -11,6 +11,14 @@ its outputs (``q``, ``qdot`` of a mechanical plant, ``i`` of an electric drive),
 (``tau``) and its states; the reference names what it logs (``qd``); the controller names its
 tracking signals (``e`` and, for the filtered-error laws, ``r``) and its own signals (weight
 norms, estimates). Parquet columns, metrics and the Rerun recording follow these names.
+
+Capabilities: what a plant offers beyond the protocol (a rigid-body model, the acceleration,
+a contact surface, an input-affine model) is declared in :attr:`Plant.capabilities`, what a
+controller needs in :attr:`Controller.requires`, both names of :data:`CAPABILITIES`; the run
+is refused when it is built (:func:`missing_capabilities`, ``config.build.check_compatible``)
+and a law reads the attribute a capability names (``plant.model``, ``plant.wall``) without
+probing for it. A requirement that depends on the law's parameters (the known terms of a
+partitioned net) is checked by the factory with :func:`require`.
 """
 
 from abc import ABC, abstractmethod
@@ -21,6 +29,37 @@ import jax.numpy as jnp
 
 State = Any  # a pytree of arrays
 Signals = dict[str, jax.Array]
+
+CAPABILITIES = {
+    "rigid_body_model": "a plant with a rigid-body model M(q), Vm(q, qdot), G(q), F(qdot)",
+    "acceleration": "the joint acceleration from the plant's rates",
+    "contact_surface": "a plant in contact with a surface, driven without an actuator",
+    "input_affine": "a continuous-time input-affine plant x' = f(x) + g(x) u",
+}
+"""What a plant may offer beyond the protocol, and what each name promises."""
+
+
+def missing_capabilities(plant, required):
+    """The capabilities in ``required`` that ``plant`` does not offer, in a stable order."""
+    unknown = set(required) - set(CAPABILITIES)
+    if unknown:
+        raise ValueError(f"unknown capabilities {sorted(unknown)}; known: {sorted(CAPABILITIES)}")
+    return [name for name in CAPABILITIES if name in required and name not in plant.capabilities]
+
+
+def capability_refusal(who, plant, capability, offered=()):
+    """The message refusing ``who`` (a controller's or option's name) on ``plant``, naming the
+    plant options that would do (``offered``)."""
+    options = f" (plant={', '.join(offered)})" if offered else ""
+    return f"{who} needs {CAPABILITIES[capability]}{options}, got {type(plant).__name__}"
+
+
+def require(plant, capability, key, who):
+    """Refuse (under ``key``) a setting of ``who`` that needs ``capability`` of ``plant``."""
+    from nnfbctl.errors import ConfigError
+
+    if missing_capabilities(plant, (capability,)):
+        raise ConfigError(key, capability_refusal(who, plant, capability))
 
 
 class Plant(ABC):
@@ -41,8 +80,10 @@ class Plant(ABC):
     # the output a reference's ``qd`` is compared with (``None``: nothing is tracked)
     position_output: ClassVar[str | None] = "q"
     drawing_outputs: ClassVar[tuple[str, ...]] = ()  # further outputs :meth:`drawing` reads
-    provides_acceleration: ClassVar[bool] = False
+    capabilities: ClassVar[frozenset[str]] = frozenset()
     discrete_time: ClassVar[bool] = False
+    # inputs of the model a run may set unlike the model a controller was designed for
+    exogenous: ClassVar[tuple[str, ...]] = ()
 
     @property
     @abstractmethod
@@ -61,6 +102,11 @@ class Plant(ABC):
     def measured_outputs(self) -> tuple[str, ...]:
         """The outputs the controller sees (``world.measured``)."""
         return self.world.measured_outputs(self.outputs)
+
+    @property
+    def without_actuator(self) -> "Plant":
+        """The plant itself, behind any actuator in front of it."""
+        return self
 
     @abstractmethod
     def with_world(self, world) -> "Plant":
@@ -86,7 +132,7 @@ class Plant(ABC):
 
     def acceleration(self, x_dot) -> jax.Array:
         """``qddot`` from the state derivative, for laws that adapt on the acceleration
-        (only when :attr:`provides_acceleration`)."""
+        (a plant that offers the ``acceleration`` capability)."""
         raise NotImplementedError(f"{type(self).__name__} does not provide the acceleration")
 
     def logged_outputs(self, x) -> Signals:
@@ -154,16 +200,23 @@ class Controller(ABC):
     """``u, z_dot, signals = control(t, meas, ref, z)``.
 
     ``z`` is the controller's state (adaptive weights, estimates, integrators; an empty array
-    when it has none) and ``z_dot`` always has its structure. A law that adapts on the joint
-    acceleration sets ``uses_acceleration`` and implements :meth:`adapt`, whose rate replaces
-    the one ``control`` returns. ``needs`` names the plant outputs the law reads; a plant that
-    does not measure one of them is refused when the run is built."""
+    when it has none) and ``z_dot`` always has its structure. ``needs`` names the plant outputs
+    the law reads and ``requires`` the plant's :data:`CAPABILITIES`; a plant that does not
+    measure or offer one of them is refused when the run is built. A law that adapts on the
+    joint acceleration requires ``acceleration`` and implements :meth:`adapt`, whose rate
+    replaces the one ``control`` returns (``uses_acceleration``, derived)."""
 
     needs: ClassVar[tuple[str, ...]] = ("q", "qdot")
+    requires: ClassVar[frozenset[str]] = frozenset()
     uses_acceleration: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
+        unknown = set(cls.requires) - set(CAPABILITIES)
+        if unknown:
+            raise TypeError(f"{cls.__name__} requires unknown capabilities {sorted(unknown)}; "
+                            f"known: {sorted(CAPABILITIES)}")
+        cls.uses_acceleration = "acceleration" in cls.requires
         if cls.uses_acceleration and cls.adapt is Controller.adapt:
             raise TypeError(f"{cls.__name__} uses the acceleration but defines no adapt()")
 

@@ -33,6 +33,11 @@ def replace(obj, **changes):
     return dataclasses.replace(obj, **changes)
 
 
+def field_values(obj):
+    """``{name: value}`` of a component's fields, not recursing into them."""
+    return {f.name: obj.__dict__[f.name] for f in dataclasses.fields(obj)}
+
+
 def leaf(value, dtype=float, shape=None):
     """``value`` as a numeric leaf of a component: an array of ``dtype`` (broadcast to
     ``shape``), put on the device as it is. An eager ``jnp`` operation would be compiled, or

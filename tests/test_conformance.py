@@ -13,108 +13,103 @@ and runs for a short horizon.
 import copy
 import functools
 import itertools
+import re
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+import yaml
 
-from nnfbctl.config.build import build, build_plant, job_config
+from nnfbctl.config.build import build, build_plant, controller_type, job_config
 from nnfbctl.config.compose import compose
 from nnfbctl.engine import closed_loop
 from nnfbctl.engine.simulate import logged_signals, simulate, simulate_batch
 from nnfbctl.errors import ConfigError
 from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
 from nnfbctl.plants.mechanical import MechanicalPlant
+from nnfbctl.protocols import CAPABILITIES, missing_capabilities
 
 
 def options(group):
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
 
 
-# (plant, controller) -> the message its refusal starts with; "*" stands for every option
-# not named in another entry (an open-loop system refusing every controller but ``none``);
-# ``None``: the pair runs (an exception to a "*" entry).
-REFUSED = {
+# Which pairs are refused follows from what the components declare: a controller's ``needs``
+# (the outputs it reads) against the plant's measured outputs, and its ``requires`` against the
+# plant's ``capabilities`` (:func:`declared_refusal`). Only the refusals for another reason are
+# kept by hand: (plant, controller) -> the message its refusal starts with, "*" for every plant.
+REFUSED_FOR_A_VALUE = {
+    # a default value that does not fit the plant's parameters
     ("lagrange1", "adaptive_ct"): "controller.theta0: must be a number or one value per parameter",
-    ("lagrange1", "ct_approx"): "controller.m1_hat: ct_approx estimates the link masses m1, m2",
-    ("linear2", "ct_approx"): "controller.m1_hat: ct_approx estimates the link masses m1, m2",
-    ("twolink_surface", "*"): "needs the measured output",  # it measures y, not q, qdot
-    ("twolink_surface", "nn_force"): None,  # runs
-    ("*", "nn_force"): r"controller: \w+ needs the measured output\(s\) y, ydot, joint_q, force",
-    ("*", "nn_backlash"): r"controller: \w+ needs the measured output\(s\) actuator_out",
-    # the open-loop systems measure x (y, z for tcnn) and track nothing: only ``none`` runs
-    **{(plant, "*"): r"controller: \w+ needs the measured output\(s\) "
-       for plant in ("volterra", "tcnn", "hopfield", "hopfield_discrete", "linear_discrete")},
-    # narendra measures q and q_prev (a discrete-time plant): no qdot for the continuous laws
-    ("narendra", "*"): r"controller: \w+ needs the measured output\(s\) ",
-    ("narendra", "nn_observer"): "controller: nn_observer needs a plant with a rigid-body model",
-    ("narendra", "nn_discrete_dt"): None,  # runs: the discrete-time NN on a discrete-time plant
-    ("*", "nn_discrete_dt"): r"controller: \w+ needs the measured output\(s\) q_prev",
+    ("flexlink", "adaptive_ct"): "controller.theta0: must be a number or one value per parameter",
+    **{(plant, "ct_approx"): "controller.m1_hat: ct_approx estimates the link masses m1, m2"
+       for plant in ("lagrange1", "linear2", "flexlink")},
     # nn_observer's file makes the world measure q alone: a plant without a q output is refused
     **{(plant, "nn_observer"): "world.measured: the plant has no output 'q'"
        for plant in ("volterra", "tcnn", "hopfield", "hopfield_discrete", "twolink_surface",
                      "linear", "constrained_linear", "linear_discrete", "f16", "rtac",
                      "nevistic_primbs", "rocket")},
-    ("*", "nn_backstepping"): r"controller: \w+ needs the measured output\(s\) i,",
-    ("rled", "nn_backstepping"): None,
-    ("*", "nn_flexjoint_backstepping"): r"controller: \w+ needs the measured "
-                                        r"output\(s\) motor_angle, motor_velocity,",
-    ("flexjoint", "nn_flexjoint_backstepping"): None,
-    ("flexlink", "ct_approx"): "controller.m1_hat: ct_approx estimates the link masses m1, m2",
-    ("flexlink", "adaptive_ct"): "controller.theta0: must be a number or one value per parameter",
-    ("*", "nn_singular_perturbation"): r"controller: \w+ needs the measured output\(s\) mode, "
-                                        "mode_rate",
-    ("flexlink", "nn_singular_perturbation"): None,  # runs: the plant with the mode outputs
-    # the linear plants measure x and y (regulation, nothing tracked)
-    **{(plant, "*"): r"controller: \w+ needs the measured output\(s\) "
-       for plant in ("linear", "constrained_linear", "f16")},
     # the controller of a design folder (tests/test_design.py runs it): none named here
-    **{(plant, "designed"): "controller.design: name the folder of a design"
-       for plant in options("plant")},
-    # the online adaptive critic reads x and the f(x), g(x) of a continuous-time input-affine plant
-    ("*", "adaptive_critic"): r"controller: \w+ needs the measured output\(s\) x,",
-    **{(plant, "adaptive_critic"): "controller: adaptive_critic needs a continuous-time "
-       "input-affine plant" for plant in ("volterra", "hopfield", "hopfield_discrete")},
-    ("linear", "adaptive_critic"): None,
-    ("constrained_linear", "adaptive_critic"): None,
-    ("f16", "adaptive_critic"): None,
-    ("linear_discrete", "adaptive_critic"): "controller: adaptive_critic needs a "
-                                            "continuous-time input-affine plant",
-    # the RTAC measures its state x and tracks nothing (input-affine: the adaptive critic runs)
-    ("rtac", "*"): r"controller: \w+ needs the measured output\(s\) ",
-    ("rtac", "adaptive_critic"): None,
-    # Nevistic and Primbs's plant for method=ghjb likewise (input-affine: the adaptive critic runs)
-    ("nevistic_primbs", "*"): r"controller: \w+ needs the measured output\(s\) ",
-    ("nevistic_primbs", "adaptive_critic"): None,
-    # the rocket measures r, w, v, m and tracks nothing (its thrust angle enters non-affinely)
-    ("rocket", "*"): r"controller: \w+ needs the measured output\(s\) ",
+    ("*", "designed"): "controller.design: name the folder of a design",
 }
 
 
-def refusal_rule(plant, controller):
-    """The entry of :data:`REFUSED` that decides the pair, or ``None`` (``controller=none``
-    runs on every plant)."""
+@functools.cache
+def default_plant(plant):
+    """The plant option built with its defaults (in its default world, without an actuator)."""
+    job = job_config(compose([f"plant={plant}"]))
+    return build_plant(job["plant"], job["world"], job["actuator"])
+
+
+@functools.cache
+def controller_class(controller):
+    """The :class:`~nnfbctl.protocols.Controller` subclass a controller option builds."""
+    target = yaml.safe_load((CONF_DIR / "controller" / f"{controller}.yaml").read_text())
+    owner = controller_type({"_target_": target["_target_"]})
+    assert owner is not None, f"controller={controller}: its factory is not a Controller's"
+    return owner
+
+
+def declared_refusal(plant, controller):
+    """``(rule, message pattern)`` of the refusal the declarations ask for, or ``None``."""
+    built, cls = default_plant(plant), controller_class(controller)
+    missing = [name for name in cls.needs if name not in built.measured_outputs]
+    if missing:
+        return ("needs", tuple(missing)), re.escape(
+            f"controller: {controller} needs the measured output(s) {', '.join(missing)}, "
+            "which this plant does not measure")
+    for capability in missing_capabilities(built, cls.requires):
+        return ("requires", capability), re.escape(
+            f"controller: {controller} needs {CAPABILITIES[capability]} (plant=")
+    return None
+
+
+def refusal(plant, controller):
+    """``(rule, message pattern)`` of the pair's expected refusal, or ``None`` when it runs
+    (``controller=none`` runs on every plant)."""
     if controller == "none":
         return None
-    for key in ((plant, controller), (plant, "*"), ("*", controller)):
-        if key in REFUSED:
-            return key
-    return None
+    for key in ((plant, controller), ("*", controller)):
+        if key in REFUSED_FOR_A_VALUE:
+            return ("value", *key), REFUSED_FOR_A_VALUE[key]
+    return declared_refusal(plant, controller)
+
+
+def refusal_rule(plant, controller):
+    found = refusal(plant, controller)
+    return None if found is None else found[0]
 
 
 def expected_refusal(plant, controller):
     """The message of the pair's expected refusal, or ``None`` when the pair must run."""
-    rule = refusal_rule(plant, controller)
-    return None if rule is None else REFUSED[rule]
+    found = refusal(plant, controller)
+    return None if found is None else found[1]
 
 
-@functools.cache
 def time_domain(plant):
     """``sim=map`` for a discrete-time plant (iterated as its map), nothing for the others."""
-    job = job_config(compose([f"plant={plant}"]))
-    built = build_plant(job["plant"], job["world"], job["actuator"])
-    return ("sim=map",) if built.discrete_time else ()
+    return ("sim=map",) if default_plant(plant).discrete_time else ()
 
 
 PAIRS = list(itertools.product(options("plant"), options("controller")))
@@ -152,8 +147,9 @@ def run(setup, **kwargs):
 
 def refusal_representatives(refused):
     """The refused pairs that ``make test`` checks: in order, each pair that is the first of its
-    entry of :data:`REFUSED`, of its plant or of its controller (every rule, every plant that
-    refuses and every controller that is refused, at least once)."""
+    rule (a missing output set, a missing capability, an entry of :data:`REFUSED_FOR_A_VALUE`),
+    of its plant or of its controller (every rule, every plant that refuses and every
+    controller that is refused, at least once)."""
     seen, chosen = set(), set()
     for plant, controller in refused:
         marks = {("rule", refusal_rule(plant, controller)), ("plant", plant),
@@ -166,8 +162,8 @@ def refusal_representatives(refused):
 
 REFUSED_PAIRS = [p for p in PAIRS if expected_refusal(*p)]
 REPRESENTATIVE_REFUSALS = refusal_representatives(REFUSED_PAIRS)
-REFUSAL_MATRIX = pytest.mark.full("the whole refusal matrix: make test checks every entry of "
-                                  "REFUSED, every plant and every controller once "
+REFUSAL_MATRIX = pytest.mark.full("the whole refusal matrix: make test checks every rule, "
+                                  "every plant and every controller once "
                                   "(refusal_representatives)")
 
 
@@ -176,7 +172,7 @@ REFUSAL_MATRIX = pytest.mark.full("the whole refusal matrix: make test checks ev
     for pair in REFUSED_PAIRS])
 def test_expected_refusals(plant, controller):
     with pytest.raises(ConfigError, match=expected_refusal(plant, controller)):
-        build(compose_pair(plant, controller))
+        build(compose_pair(plant, controller), {"plant": plant, "controller": controller})
 
 
 CASES = [(p, c, "none") for p, c in PAIRS if not expected_refusal(p, c)] + [

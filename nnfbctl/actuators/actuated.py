@@ -44,16 +44,24 @@ class ActuatedPlant(Plant):
         return (*self.plant.outputs, MEASURED_OUTPUT) if self.measures_actuator else \
             self.plant.outputs
 
+    @property
+    def capabilities(self):
+        """The plant's, but a contact surface: its force law is written for the bare arm."""
+        return self.plant.capabilities - {"contact_surface"}
+
+    @property
+    def without_actuator(self):
+        return self.plant.without_actuator
+
     input_name = property(lambda self: self.plant.input_name)
     position_output = property(lambda self: self.plant.position_output)
     drawing_outputs = property(lambda self: self.plant.drawing_outputs)
-    provides_acceleration = property(lambda self: self.plant.provides_acceleration)
     discrete_time = property(lambda self: self.plant.discrete_time)
     n_joints = property(lambda self: self.plant.n_joints)
     n_inputs = property(lambda self: self.plant.n_inputs)
     payload_parameter = property(lambda self: self.plant.payload_parameter)
     world = property(lambda self: self.plant.world)
-    model = property(lambda self: self.plant.model)
+    model = property(lambda self: self.plant.model)  # the rigid_body_model capability's
 
     @property
     def state_names(self):

@@ -35,7 +35,8 @@ from nnfbctl.errors import (
     show,
 )
 from nnfbctl.errors import allowed as allowed_names
-from nnfbctl.paths import EXPERIMENTS_DIR
+from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
+from nnfbctl.protocols import Controller, capability_refusal, missing_capabilities
 from nnfbctl.pytree import leaf
 
 COMPONENT_GROUPS = ("plant", "controller", "reference", "world", "actuator")  # of a run
@@ -459,7 +460,6 @@ def check_time_domain(plant, sim, choices):
 def controller_type(params):
     """The class of the controller ``params`` name, when its factory belongs to a
     :class:`~nnfbctl.protocols.Controller` (its ``needs`` are then known before it is built)."""
-    from nnfbctl.protocols import Controller
 
     owner = resolve_target(params.get("_target_"), "controller._target_").owner
     return owner if isinstance(owner, type) and issubclass(owner, Controller) else None
@@ -467,16 +467,36 @@ def controller_type(params):
 
 def check_compatible(plant, controller, choices):
     """Refuse a controller (built, or its class) that reads an output the plant does not
-    measure, or the acceleration of a plant that does not provide it."""
-    name = choices.get("controller") or getattr(controller, "__name__", type(controller).__name__)
+    measure or needs a capability the plant does not offer (``needs``, ``requires``)."""
+    kind = controller if isinstance(controller, type) else type(controller)
+    name = choices.get("controller") or kind.__name__
     missing = [o for o in controller.needs if o not in plant.measured_outputs]
     if missing:
         raise ConfigError("controller", f"{name} needs the measured output(s) "
                           f"{', '.join(missing)}, which this plant does not measure (measured: "
                           f"{', '.join(plant.measured_outputs)}; see world.measured)")
-    if controller.uses_acceleration and not plant.provides_acceleration:
-        raise ConfigError("controller", f"{name} adapts on the joint acceleration, which this "
-                          "plant does not provide")
+    for capability in missing_capabilities(plant, controller.requires):
+        raise ConfigError("controller", capability_refusal(name, plant, capability,
+                                                           plants_offering(capability)))
+
+
+@functools.cache
+def plants_offering(capability):
+    """The plant options of ``conf/plant`` whose plant, built with its defaults, offers
+    ``capability`` (for the message of a refusal)."""
+    import yaml
+
+    offering = []
+    for path in sorted((CONF_DIR / "plant").glob("*.yaml")):
+        params = {k: v for k, v in (yaml.safe_load(path.read_text()) or {}).items()
+                  if k != "defaults"}
+        try:
+            plant = build_component(params, "plant")
+        except ConfigError:
+            continue
+        if capability in plant.capabilities:
+            offering.append(path.stem)
+    return tuple(offering)
 
 
 def build(cfg, choices=None, follows=None):

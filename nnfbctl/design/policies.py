@@ -13,6 +13,7 @@ step of the methods, so the law is written once, here.
   ``orbit_transfer``); it reads no output.
 """
 
+from abc import ABC, abstractmethod
 from typing import ClassVar
 
 import jax.numpy as jnp
@@ -30,21 +31,21 @@ def greedy_control(grad_V, g, R, u_max=None):
     return -v if u_max is None else -u_max * jnp.tanh(v / u_max)
 
 
-class Policy:
+class Policy(ABC):
     law: ClassVar[str]
     needs: ClassVar[tuple[str, ...]] = ("x",)
 
+    @abstractmethod
     def __call__(self, plant, meas):
         """``u`` at the measurement ``meas``."""
-        raise NotImplementedError
 
     def value(self, x):
         """The design's value function at ``x``, or ``None`` where it has none."""
         return None
 
+    @abstractmethod
     def parameters(self):
         """The policy's numbers by name, as written in ``design.json``."""
-        raise NotImplementedError
 
     def to_json(self):
         return {"law": self.law, **{k: _plain(v) for k, v in self.parameters().items()}}

@@ -18,6 +18,7 @@ import jax.numpy as jnp
 
 from nnfbctl.errors import ConfigError
 from nnfbctl.nn.sigmoid import with_bias
+from nnfbctl.protocols import require
 
 KINDS = ("plain", "preprocessed")
 
@@ -40,11 +41,9 @@ class NNInput:
             raise ConfigError(key, f"must be one of {', '.join(KINDS)}, got {kind!r}")
         if kind == "plain":
             return cls()
-        revolute = getattr(getattr(plant, "model", None), "revolute_joints", None)
-        if revolute is None:
-            raise ConfigError(key, "preprocessed needs a plant whose model names its revolute "
-                              "joints (a mechanical plant); use input=plain")
-        return cls(kind, tuple(revolute))
+        require(plant, "rigid_body_model", key,
+                "input=preprocessed (the model names the revolute joints; else input=plain)")
+        return cls(kind, tuple(plant.model.revolute_joints))
 
     def size(self, n):
         """Length of ``x`` (with the bias unit) for ``n`` joints."""

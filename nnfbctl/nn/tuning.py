@@ -54,6 +54,9 @@ TUNING_RATES = {"backprop": backprop_rates, "hebbian": hebbian_rates}
 
 
 def tracking_lyapunov(plant, t, meas, r):
-    """``r^T M(q) r / 2``: the part of the energy function of 002's proofs (after eq. 27;
-    000 Theorem 1) without the unknown ideal weights; a diagnostic (it uses the true M)."""
-    return 0.5 * r @ plant.model_at(t).M(meas.q) @ r
+    """``{"lyapunov_r": r^T M(q) r / 2}``: the part of the energy function of 002's proofs
+    (after eq. 27; 000 Theorem 1) without the unknown ideal weights; a diagnostic (it uses the
+    true M), logged on a plant with a rigid-body model (nothing on another)."""
+    if "rigid_body_model" not in plant.capabilities:
+        return {}
+    return {"lyapunov_r": 0.5 * r @ plant.model_at(t).M(meas.q) @ r}

@@ -12,6 +12,7 @@ A subclass has the field ``arm``, declares its outputs with a ``NamedTuple`` ``m
 """
 
 import inspect
+from abc import abstractmethod
 from typing import ClassVar
 
 from nnfbctl.errors import require_positive
@@ -69,9 +70,11 @@ class DrivenArm(Plant):
     def with_world(self, world):
         return replace(self, arm=self.arm.with_world(world))
 
+    capabilities = frozenset({"rigid_body_model", "acceleration"})
+
+    @abstractmethod
     def output_values(self, x):
         """The true outputs by name, in the order of ``measurement``."""
-        raise NotImplementedError
 
     def measure(self, t, x):
         values = self.output_values(x)

@@ -52,7 +52,6 @@ class FlexibleJointArm(DrivenArm):
     motor_velocity0: jnp.ndarray
 
     measurement = FlexJointMeasurement
-    provides_acceleration = True
 
     @property
     def state_names(self):

@@ -209,7 +209,7 @@ class FlexLinkPlant(Plant):
 
     outputs = ("q", "qdot", "mode", "mode_rate")
     drawing_outputs = ("mode",)
-    provides_acceleration = True
+    capabilities = frozenset({"rigid_body_model", "acceleration"})
     n_joints = 1
     n_inputs = 1
 

@@ -10,6 +10,8 @@ disturbance enters, :meth:`disturbance_gain` ``k`` (``n x q``). The design metho
 plant. The state is the output ``x``; nothing is tracked (a regulation problem, ``x -> 0``).
 """
 
+from abc import abstractmethod
+
 import jax.numpy as jnp
 import numpy as np
 
@@ -18,8 +20,11 @@ from nnfbctl.plants.state_space import StateSpacePlant
 
 
 class InputAffinePlant(StateSpacePlant):
-    """Fields every subclass has: ``x0`` and ``world``; a plant with bounded inputs has the
-    field ``u_max`` (``inf`` where an input is not bounded)."""
+    """Fields every subclass has: ``x0`` and ``world``; a plant with bounded inputs returns
+    its bounds from :meth:`input_limit` (its field ``u_max``, ``inf`` where an input is not
+    bounded)."""
+
+    capabilities = frozenset({"input_affine"})
 
     @property
     def n_states(self):
@@ -34,26 +39,31 @@ class InputAffinePlant(StateSpacePlant):
         k = self.disturbance_gain(self.x0)
         return 0 if k is None else k.shape[1]
 
+    @abstractmethod
     def drift(self, x):
         """``f(x)``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def input_gain(self, x):
         """``g(x)``, ``n x m``."""
-        raise NotImplementedError
 
     def disturbance_gain(self, x):
         """``k(x)``, ``n x q``, or ``None`` where no disturbance channel is modelled."""
         return None
 
+    def input_limit(self):
+        """``u_max`` per input (``inf`` where one is not bounded), or ``None`` for a plant
+        whose inputs are never bounded."""
+        return None
+
     @property
     def input_bound(self):
         """``u_max`` (a number per input), or ``None`` where no input is bounded."""
-        bound = getattr(self, "u_max", None)
+        bound = self.input_limit()
         return None if bound is None or not np.isfinite(bound).any() else bound
 
     def saturate(self, u):
-        bound = getattr(self, "u_max", None)
+        bound = self.input_limit()
         return u if bound is None else jnp.clip(u, -bound, bound)
 
     def rate(self, t, x, u):

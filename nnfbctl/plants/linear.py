@@ -71,6 +71,9 @@ class LinearPlant(InputAffinePlant):
     def phase_planes(self):
         return (("x_1", "x_2"),) if self.n_states >= 2 else ()
 
+    def input_limit(self):
+        return self.u_max
+
     def drift(self, x):
         return mv(self.A, x)
 
@@ -83,6 +86,8 @@ class LinearPlant(InputAffinePlant):
 
 @component
 class DiscreteLinearPlant(LinearPlant):
-    """The map ``x_{k+1} = A x_k + B u_k`` (iterated with ``sim=map``)."""
+    """The map ``x_{k+1} = A x_k + B u_k`` (iterated with ``sim=map``): input-affine, but not
+    in continuous time."""
 
     discrete_time = True
+    capabilities = frozenset()

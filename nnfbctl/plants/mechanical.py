@@ -119,7 +119,7 @@ class MechanicalPlant(Plant):
     qdot0: jnp.ndarray
     world: World
 
-    provides_acceleration = True
+    capabilities = frozenset({"rigid_body_model", "acceleration"})
 
     @classmethod
     def create(cls, model, q0=0.0, qdot0=0.0):

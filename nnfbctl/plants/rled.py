@@ -50,7 +50,6 @@ class ElectricArm(DrivenArm):
 
     measurement = ElectricMeasurement
     input_name = "u_e"
-    provides_acceleration = True
 
     @property
     def state_names(self):

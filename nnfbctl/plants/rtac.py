@@ -91,6 +91,9 @@ class RTAC(InputAffinePlant):
         c = self.eps * jnp.cos(x[2])
         return c, 1.0 / (1.0 - c**2)
 
+    def input_limit(self):
+        return self.u_max
+
     def drift(self, x):
         c, inv = self._coupling(x)
         s = self.eps * x[3]**2 * jnp.sin(x[2])

@@ -10,6 +10,7 @@ about (a first integral, an energy, a distance to an equilibrium), logged beside
 An open-loop system tracks nothing (``position_output`` ``None``, no reference).
 """
 
+from abc import abstractmethod
 from collections import namedtuple
 from functools import cache
 
@@ -76,9 +77,9 @@ class StateSpacePlant(Plant):
         """x2 against x1 for a state output ``x`` of two or more entries."""
         return (("x_1", "x_2"),) if self.outputs == ("x",) and self.x0.shape[0] >= 2 else ()
 
+    @abstractmethod
     def rate(self, t, x, u):
         """``x'`` (or ``x_{k+1}`` for a discrete-time plant) at the input ``u``."""
-        raise NotImplementedError
 
     def dynamics(self, t, x, u):
         return self.rate(t, x, u - self.world.disturbance(t))

@@ -117,6 +117,7 @@ class SurfaceArm(Plant):
 
     outputs = ("y", "ydot", "joint_q", "joint_qdot", "force")
     position_output = "y"
+    capabilities = frozenset({"contact_surface"})
 
     @factory("plant")
     @classmethod

@@ -72,7 +72,7 @@ class AdaptiveComputedTorque(FilteredErrorController):
     names: tuple = static(())
     estimate_friction: bool = static(False)
 
-    uses_acceleration = True
+    requires = frozenset({"rigid_body_model", "acceleration"})
 
     @factory("controller")
     @classmethod

@@ -50,6 +50,8 @@ class AdaptiveLIP(FilteredErrorController):
     names: tuple = static(())
     estimate_friction: bool = static(False)
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, Gamma=10.0, theta0=0.0, estimate_friction: bool = False):

@@ -92,7 +92,7 @@ class ModelingError(FilteredErrorController):
     h: jnp.ndarray
     theta0: jnp.ndarray
 
-    uses_acceleration = True
+    requires = frozenset({"rigid_body_model", "acceleration"})
 
     @factory("controller")
     @classmethod

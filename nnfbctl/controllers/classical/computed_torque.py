@@ -25,6 +25,8 @@ class ComputedTorque(FilteredErrorController):
     Lam: jnp.ndarray
     log_masses: bool = static(False)
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def exact(cls, plant, Kp, Kv, Lam):

@@ -20,6 +20,8 @@ class FeedbackLinearization(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam):

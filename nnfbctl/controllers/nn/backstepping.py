@@ -34,6 +34,8 @@ time constant ``T_f`` (its state ``theta_f`` is the controller's), as in dynamic
 control (which needs the link acceleration).
 """
 
+from abc import abstractmethod
+
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController, tracking_errors
@@ -109,11 +111,11 @@ class TwoNetBackstepping(FilteredErrorController):
                    "inner_nn_output": inner.output, **own}
         return u, rate, signals
 
+    @abstractmethod
     def inner_loop(self, meas, x1, tau_d, z):
         """``(u_linear, inner_error, x2, rates, signals)``: the inner loop's linear part of the
         input, its error (NN#2 is tuned on it), NN#2's input, the rates of the subclass's own
         states and its logged signals."""
-        raise NotImplementedError
 
 
 @component

@@ -104,5 +104,4 @@ class FLNN(FilteredErrorController):
         return tau, {"W": W_dot}, {"W_norm": W_norm, "nn_output": f_hat}
 
     def diagnostics(self, plant, t, meas, ref, z):
-        return {"lyapunov_r": tracking_lyapunov(plant, t, meas,
-                                                filtered_errors(meas, ref, self.Lam).r)}
+        return tracking_lyapunov(plant, t, meas, filtered_errors(meas, ref, self.Lam).r)

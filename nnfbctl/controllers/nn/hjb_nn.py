@@ -97,6 +97,8 @@ class HJBNN(FilteredErrorController):
     Zm: float
     V: jnp.ndarray  # fixed input weights of the basis
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Q11=10.0, Q12=-1.0, Q22=20.0, Z=0.0, R=None, hidden: int = 10,

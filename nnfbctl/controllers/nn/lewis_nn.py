@@ -175,8 +175,7 @@ class LewisNN(FilteredErrorController):
     def diagnostics(self, plant, t, meas, ref, z):
         if self.tuning == "backprop":
             return {}
-        return {"lyapunov_r": tracking_lyapunov(plant, t, meas,
-                                                filtered_errors(meas, ref, self.Lam).r)}
+        return tracking_lyapunov(plant, t, meas, filtered_errors(meas, ref, self.Lam).r)
 
     def report(self, plant, reference, t_final):
         """002 eq. 30 for Table 1's tuning on the plain input (where the theorem applies),
@@ -188,8 +187,7 @@ class LewisNN(FilteredErrorController):
                         "tuning on the plain input; not reported with input=%s",
                         self.nn_input.kind)
             return {}
-        world = getattr(plant, "world", None)
-        b_d = world.disturbance.bound() if world is not None else 0.0
+        b_d = plant.world.disturbance.bound()
         return {"ultimate_bound_002": ultimate_bound(
             self.Kv, self.Lam, self.hidden, float(self.kappa), float(self.Kz), float(self.Zm),
             float(self.eps_N), b_d, reference_bound(reference, t_final))}

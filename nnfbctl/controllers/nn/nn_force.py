@@ -29,7 +29,6 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.errors import (
-    ConfigError,
     require_integer,
     require_nonnegative,
     require_positive,
@@ -67,17 +66,15 @@ class NNForce(FilteredErrorController):
 
     needs = SURFACE_OUTPUTS
 
+    requires = frozenset({"contact_surface"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Lam, Kv_joint: float = 20.0, force_desired: float = 10.0,
                Kf: float = 20.0, hidden: int = 10, F: float = 50.0, G: float = 10.0,
                kappa: float = 0.1, Kz: float = 0.1, Zm: float = 20.0,
                V_init_scale: float = 1.0, seed: int = 0):
-        wall = getattr(plant, "wall", None)
-        if wall is None:
-            raise ConfigError("controller", f"nn_force needs a plant with a contact surface "
-                              f"(plant=twolink_surface, without an actuator), got "
-                              f"{type(plant).__name__}")
+        wall = plant.wall
         for key, value in (("Kv_joint", Kv_joint), ("F", F), ("G", G), ("kappa", kappa)):
             require_positive(key, value)
         for key, value in (("force_desired", force_desired), ("Kf", Kf), ("Kz", Kz),

@@ -35,7 +35,6 @@ import jax.numpy as jnp
 from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.controllers.nn.lewis_nn import LewisNN
 from nnfbctl.errors import (
-    ConfigError,
     require_integer,
     require_nonnegative,
     require_positive,
@@ -64,6 +63,8 @@ class NNObserver(FilteredErrorController):
 
     needs = ("q",)
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, kD: float = 50.0, kP: float = 40000.0, kP2: float = 50.0,
@@ -77,9 +78,6 @@ class NNObserver(FilteredErrorController):
         require_integer("hidden_observer", hidden_observer, 1)
         require_seed("seed", seed)
         control_nn = LewisNN.create(Kv, Lam, hidden, F, G, kappa, Kz, Zm, V_init_scale, seed)
-        if getattr(plant, "model", None) is None:
-            raise ConfigError("controller", "nn_observer needs a plant with a rigid-body model "
-                              "(its observer uses M(q)), e.g. plant=twolink")
         n = plant.n_joints
         Vo = random_hidden_weights(2 * n + 1, hidden_observer, V_init_scale, seed + 1)
         scalars = (jnp.asarray(v, float) for v in (kD, kP, kP2, Fo, kappa_o))

@@ -42,6 +42,7 @@ from nnfbctl.linalg import mv, tmv
 from nnfbctl.nn.inputs import NNInput
 from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.nn.tuning import backprop_rates, robustifying_term, tracking_lyapunov
+from nnfbctl.protocols import require
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory
 
@@ -119,10 +120,8 @@ class PartitionedNN(FilteredErrorController):
                               "(that is computed torque; use controller=ct)")
         model = ()  # an empty pytree: a sweep stacks the components' leaves
         if known:
-            model = getattr(plant, "model", None)
-            if model is None:
-                raise ConfigError("known", "needs a plant with a model to compute the known "
-                                  "terms from")
+            require(plant, "rigid_body_model", "known", "a known term (computed from the model)")
+            model = plant.model
         nn_input = NNInput.create(input, plant)
         sizes = subnet_input_sizes(nn_input, Kv.shape[0])
         rng = np.random.default_rng(seed)
@@ -160,5 +159,4 @@ class PartitionedNN(FilteredErrorController):
         return tau, rates, {**signals, "nn_output": f_hat}
 
     def diagnostics(self, plant, t, meas, ref, z):
-        return {"lyapunov_r": tracking_lyapunov(plant, t, meas,
-                                                filtered_errors(meas, ref, self.Lam).r)}
+        return tracking_lyapunov(plant, t, meas, filtered_errors(meas, ref, self.Lam).r)

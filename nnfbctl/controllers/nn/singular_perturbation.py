@@ -62,6 +62,8 @@ class SingularPerturbationNN(Controller):
 
     needs = ("q", "qdot", *MODE_OUTPUTS)
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, fast_weight: float = 1e4, hidden: int = 10,

@@ -67,19 +67,6 @@ from nnfbctl.protocols import Controller
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 
-NAME = "adaptive_critic"
-
-
-def input_affine_model(plant):
-    """The continuous-time input-affine plant behind ``plant`` (an actuated plant's own), whose
-    ``f`` and ``g`` the tuning reads, or a refusal."""
-    model = getattr(plant, "plant", plant)
-    if not isinstance(model, InputAffinePlant) or model.discrete_time:
-        kind = "a discrete-time plant" if model.discrete_time else type(model).__name__
-        raise ConfigError(None, f"{NAME} needs a continuous-time input-affine plant "
-                          f"x' = f(x) + g(x) u (plant=linear, constrained_linear), got {kind}")
-    return model
-
 
 def term_names(exponents):
     """``x1^2``, ``x1 x2``, ... for the messages about initial weights."""
@@ -112,13 +99,15 @@ class AdaptiveCritic(Controller):
 
     needs = ("x",)
 
+    requires = frozenset({"input_affine"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Q=1.0, R=1.0, degrees=(2,), critic_rate: float = 50.0,
                actor_rate: float = 5.0, critic_init=0.0, actor_init=0.0,
                probing_amplitude: float = 1.0, probing_frequencies=(0.7, 1.0, 2.3, 3.7),
                probing_end: float = 20.0):
-        model = input_affine_model(plant)
+        model = plant.without_actuator  # f(x), g(x): the input_affine capability
         n, m = model.n_states, model.n_inputs
         Q = weight("Q", Q, n, definite=False)
         R = weight("R", R, m, definite=True)

@@ -11,7 +11,6 @@ feedback laws the task is regulation to the origin, so the tracking error is ``e
 ``controller=none``).
 """
 
-from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +21,7 @@ from nnfbctl.design.policies import Policy, policy_from_json
 from nnfbctl.errors import ConfigError
 from nnfbctl.paths import display_path
 from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component
+from nnfbctl.pytree import component, field_values
 from nnfbctl.registry import factory
 
 INITIAL_CONDITIONS = ("x0", "world")  # what a run may change of the design's plant
@@ -35,10 +34,9 @@ def plant_dims(plant):
 
     x0 = jax.eval_shape(plant.initial_state)
     dims = {"n": int(np.prod(x0.shape)), "m": int(plant.n_inputs)}
-    meas = jax.eval_shape(lambda x: plant.measure(0.0, x), x0)
-    y = getattr(meas, "y", None)
-    if y is not None:
-        dims["p"] = int(np.prod(y.shape))
+    if "y" in plant.outputs:
+        meas = jax.eval_shape(lambda x: plant.measure(0.0, x), x0)
+        dims["p"] = int(np.prod(meas.y.shape))
     return dims
 
 
@@ -46,13 +44,14 @@ def model_differences(designed, plant):
     """The fields in which ``plant`` differs from the plant of the design, of the same type (its
     initial state, world and exogenous inputs aside)."""
     differing = []
-    for f in fields(plant):
-        if f.name in INITIAL_CONDITIONS + getattr(plant, "exogenous", ()):
+    designed_values = field_values(designed)
+    for name, b in field_values(plant).items():
+        if name in INITIAL_CONDITIONS + plant.exogenous:
             continue
-        a, b = getattr(designed, f.name), getattr(plant, f.name)
+        a = designed_values[name]
         if (a is None) != (b is None) or (a is not None and (
                 np.shape(a) != np.shape(b) or not np.allclose(a, b, rtol=1e-12, atol=0))):
-            differing.append(f.name)
+            differing.append(name)
     return differing
 
 
@@ -74,7 +73,7 @@ class Designed(Controller):
                               "controller.design=designs/DATE/TIME)")
         document = read_design(design, key="design")
         designed_plant = build_component(document["config"]["plant"], "plant")
-        run_plant = getattr(plant, "plant", plant)  # an actuated plant: the plant behind it
+        run_plant = plant.without_actuator
         where = f"{display_path(design)} was designed for plant={document.get('plant')}"
         if type(designed_plant) is not type(run_plant):
             raise ConfigError("design", f"{where} (a {type(designed_plant).__name__}), not "

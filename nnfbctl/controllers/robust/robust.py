@@ -66,6 +66,8 @@ class Robust(FilteredErrorController):
     bound: BoundingFunction
     eps: jnp.ndarray
 
+    requires = frozenset({"rigid_body_model"})
+
     @factory("controller")
     @classmethod
     def create(cls, plant, Kv, Lam, nominal=None, bound=(0.0, 3.2, 0.0),
