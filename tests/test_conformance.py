@@ -27,7 +27,6 @@ from nnfbctl.engine import closed_loop
 from nnfbctl.engine.simulate import logged_signals, simulate, simulate_batch
 from nnfbctl.errors import ConfigError
 from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
-from nnfbctl.plants.mechanical import MechanicalPlant
 from nnfbctl.protocols import CAPABILITIES, missing_capabilities
 
 
@@ -359,9 +358,9 @@ def test_model_identities(plant):
     """``M`` symmetric positive definite, ``Mdot - 2 Vm`` skew-symmetric, and the regressor
     identity ``Y theta + known = M zeta1 + Vm zeta2 + G + F`` at random states (plants
     with a rigid-body model)."""
-    built = build(compose_pair(plant, "none")).plant
-    if not isinstance(built, MechanicalPlant):
-        pytest.skip(f"{plant} has no rigid-body model")
+    built = default_plant(plant)
+    if "rigid_body_model" not in built.capabilities:
+        pytest.skip(f"{plant} offers no rigid-body model")
     model = built.model
     n = model.n_joints
     rng = np.random.default_rng(3)

@@ -8,6 +8,8 @@ is the true model plus what the world adds (bounded disturbance, payload change,
 Controllers build a *nominal* model with their own parameters, never use the plant itself.
 """
 
+from abc import ABC, abstractmethod
+
 import jax.numpy as jnp
 
 from nnfbctl.errors import ConfigError, per_entry
@@ -39,20 +41,46 @@ def joint_vector(value, n, key=None):
     return leaf(joint_values(value, n, key))
 
 
-class RigidBodyModel:
-    """Mixin for a model offering ``M``, ``Vm``, ``G``, ``F``; gives the terms built from them.
+class RigidBodyModel(ABC):
+    """A model ``M qddot + Vm qdot + G + F = tau`` (the ``rigid_body_model`` capability); gives
+    the terms built from its ``M``, ``Vm``, ``G``, ``F``.
 
-    A model also offers ``regressor(q, qdot, zeta1, zeta2, friction)`` and
-    ``known_terms(q, qdot, zeta1, zeta2)`` with ``Y theta + known = M zeta1 + Vm zeta2 + G + F``
-    for the parameters ``parameter_names(friction)``, whose true values are
-    ``parameter_vector(friction)``. ``payload_parameter`` names the mass that a payload adds to
-    (``None``: no payload), ``mass_parameters`` the link masses, ``revolute_joints`` the
-    indices of the joints that are angles (the NN input preprocessing of 002 eq. 33).
+    ``regressor(q, qdot, zeta1, zeta2, friction)`` and ``known_terms(q, qdot, zeta1, zeta2)``
+    satisfy ``Y theta + known = M zeta1 + Vm zeta2 + G + F`` for the parameters
+    ``parameter_names(friction)``, whose true values are ``parameter_vector(friction)``.
+    ``payload_parameter`` names the mass that a payload adds to (``None``: no payload),
+    ``mass_parameters`` the link masses, ``revolute_joints`` the indices of the joints that are
+    angles (the NN input preprocessing of 002 eq. 33).
     """
 
     payload_parameter = None
     mass_parameters = ()
     revolute_joints = ()
+
+    @property
+    @abstractmethod
+    def n_joints(self) -> int: ...
+
+    @abstractmethod
+    def M(self, q): ...
+
+    @abstractmethod
+    def Vm(self, q, qdot): ...
+
+    @abstractmethod
+    def G(self, q): ...
+
+    @abstractmethod
+    def F(self, qdot): ...
+
+    @abstractmethod
+    def regressor(self, q, qdot, zeta1, zeta2, friction=False): ...
+
+    @abstractmethod
+    def parameter_names(self, friction=False): ...
+
+    @abstractmethod
+    def parameter_vector(self, friction=False): ...
 
     def joint_positions(self, q):
         """Points of the mechanism in the plane for drawing it, or ``None``."""
