@@ -17,6 +17,7 @@ nothing.
 
 import importlib
 import importlib.util
+import inspect
 import pkgutil
 from dataclasses import dataclass
 
@@ -28,6 +29,27 @@ COMPONENT_PACKAGES = {
     "actuator": "nnfbctl.actuators",
     "method": "nnfbctl.design.methods",  # nnfb design's methods
 }
+
+
+GAINS = ("Kv", "Lam", "Kp")
+"""The ``gains`` of a run (``conf/config.yaml``), handed to a controller factory as matrices."""
+
+INJECTED = {
+    "plant": frozenset(),
+    "world": frozenset(),
+    "actuator": frozenset({"n_inputs"}),
+    "reference": frozenset({"n_joints"}),
+    "controller": frozenset({"plant", "sampling", "reference", *GAINS}),
+    "method": frozenset({"plant"}),
+}
+"""What a factory of each group may receive from the run besides its own config keys, by
+parameter name: ``plant`` (the built plant, in its world and behind its actuator),
+``sampling`` (the sampling plan of a sampled-data controller, ``None`` for a continuous one),
+``reference`` (the built reference), the :data:`GAINS`, ``n_inputs`` and ``n_joints`` (the
+plant's). These names are never config keys; a factory that asks for one its group is not
+given is refused when it is registered."""
+
+RUN_CONTEXT = frozenset().union(*INJECTED.values())
 
 
 @dataclass(frozen=True)
@@ -71,8 +93,15 @@ class factory:  # noqa: N801 - used as a decorator
 
 
 def register(group, owner, name):
-    """Record ``owner.name`` as a factory of ``group`` (for a factory a subclass inherits)."""
+    """Record ``owner.name`` as a factory of ``group`` (for a factory a subclass inherits),
+    refusing one that asks for a value of the run its group is not given (:data:`INJECTED`)."""
     entry = Factory(group, owner, name)
+    asked = set(inspect.signature(entry.function).parameters) & RUN_CONTEXT
+    refused = sorted(asked - INJECTED[group])
+    if refused:
+        given = ", ".join(sorted(INJECTED[group])) or "nothing"
+        raise TypeError(f"{entry.target}: a {group} factory is not given {', '.join(refused)} "
+                        f"by the run (it is given {given}; registry.INJECTED)")
     FACTORIES[entry.target] = entry
 
 

@@ -121,7 +121,11 @@ def _signature(target):
 
 
 def build_component(params, group, **context):
-    """Call ``params["_target_"]`` with the other keys plus the ``context`` values it accepts."""
+    """Call ``params["_target_"]`` with the other keys plus the ``context`` values it accepts
+    (those its group is given: :data:`nnfbctl.registry.INJECTED`)."""
+    unexpected = set(context) - registry.INJECTED[group]
+    if unexpected:
+        raise TypeError(f"a {group} factory is not given {sorted(unexpected)}")
     params = dict(params)
     target = resolve_target(params.pop("_target_"), f"{group}._target_")
     signature = _signature(target.function)
