@@ -75,9 +75,9 @@ def bench_design(method_name, plant_name):
     conf/method/METHOD.yaml and conf/plant/PLANT.yaml."""
     import yaml
 
-    from nnfbctl.config.build import build_component
     from nnfbctl.design.method import IterationLog
     from nnfbctl.paths import CONF_DIR
+    from nnfbctl.registry import build_component
 
     def settings(group, name):
         return yaml.safe_load((CONF_DIR / group / f"{name}.yaml").read_text())

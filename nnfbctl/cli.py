@@ -215,7 +215,7 @@ def cmd_show(argv):
         run = resolve_run(args.run, needs="metrics.json")
     except ConfigError as err:
         return _fail(str(err).split(": ", 1)[-1])
-    from nnfbctl.results import read_override_list
+    from nnfbctl.record.read import read_override_list
 
     try:
         overrides, metrics = read_override_list(run), read_metrics(run)
@@ -285,7 +285,8 @@ def cmd_plot(argv):
             raise ConfigError("RUN", "give run folders or --sweep DIR, not both")
         if len(args.runs) <= 1 and not args.sweep:
             run = resolve_run(args.runs[0] if args.runs else None, needs="timeseries.parquet")
-            print(f"figure: {figures.plot_run(run, args.output)}")
+            out = figures.check_output(args.output or Path(run) / "figure.png")
+            print(f"figure: {figures.save(figures.run_figure(load_run(run)), out)}")
             return 0
         runs, sweep = _runs_to_overlay(args)
         if len(runs) > figures.OVERLAY_LIMIT:

@@ -143,6 +143,16 @@ def full_error_wanted():
     return os.environ.get("HYDRA_FULL_ERROR", "") not in ("", "0")
 
 
+_on_refusal = []
+
+
+def on_refusal(cleanup):
+    """Call ``cleanup()`` when a command is refused as a whole (``run_folder`` puts the folder
+    it claimed back as it found it)."""
+    if cleanup not in _on_refusal:
+        _on_refusal.append(cleanup)
+
+
 def run_and_report(func):
     """Replacement for Hydra's reporter: a one-line message and :func:`exit_code`."""
     try:
@@ -150,9 +160,8 @@ def run_and_report(func):
     except Exception as ex:  # noqa: BLE001 - every failure becomes one line
         if _in_chain(ex, KeyboardInterrupt) is not None:  # Ctrl-C broke a library's step
             raise KeyboardInterrupt from ex
-        from nnfbctl.run_folder import undo_run
-
-        undo_run()  # a run or sweep refused as a whole leaves its folder as it found it
+        for cleanup in _on_refusal:  # a run or sweep refused as a whole leaves no trace
+            cleanup()
         if full_error_wanted():
             raise
         print(f"nnfb: error: {one_line(ex)}", file=sys.stderr)

@@ -209,6 +209,8 @@ class Controller(ABC):
     needs: ClassVar[tuple[str, ...]] = ("q", "qdot")
     requires: ClassVar[frozenset[str]] = frozenset()
     uses_acceleration: ClassVar[bool] = False
+    # the key naming a design folder: its design.json reaches the factory as a DesignDocument
+    design_folder_key: ClassVar[str | None] = None
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

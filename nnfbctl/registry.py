@@ -15,11 +15,16 @@ that reaches some other callable through a module's imports (``nnfbctl.cli.os.sy
 nothing.
 """
 
+import functools
 import importlib
 import importlib.util
 import inspect
 import pkgutil
 from dataclasses import dataclass
+from numbers import Number
+
+from nnfbctl.errors import ConfigError, numeric_array, show
+from nnfbctl.errors import allowed as allowed_names
 
 COMPONENT_PACKAGES = {
     "plant": "nnfbctl.plants",
@@ -141,3 +146,99 @@ def resolve(target, group):
         if entry is not None and entry.group == group:
             return entry
     raise UnknownTarget(target)
+
+
+# Building a component from its config node: the one call every construction passes through.
+
+
+def resolve_target(target, key):
+    """The registered factory named by ``target`` at config key ``key`` (``plant._target_``)."""
+    group = key.rpartition("._target_")[0]
+    if not isinstance(target, str):
+        raise ConfigError(key, f"must be the name of a factory, got {target!r}")
+    if group not in COMPONENT_PACKAGES:
+        raise ConfigError(key, f"{target!r} is refused: only the plant, controller and "
+                          "reference of a config name a factory")
+    try:
+        return _resolve_cached(target, group)
+    except UnknownTarget:
+        names = ", ".join(t.rsplit(".", 2)[-2] + "." + t.rsplit(".", 1)[-1]
+                          for t in known(group))
+        raise ConfigError(key, f"{target!r} is refused: not a {group} factory of nnfb "
+                          f"(known: {names}; nnfb list {group})") from None
+
+
+@functools.lru_cache(maxsize=256)
+def _resolve_cached(target, group):
+    return resolve(target, group)
+
+
+SCALAR_KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
+def _type_error(parameter, value):
+    """A message if ``value`` does not fit the factory ``parameter``: its annotation (``float``,
+    ``int``, ``bool``, ``str``: a single value of that kind) or else the type of its default (a
+    number or a list of numbers for a numeric default; the factory checks the shape)."""
+    kind = parameter.annotation
+    if kind not in SCALAR_KINDS:
+        default = parameter.default
+        kind = next((k for k in (bool, str) if isinstance(default, k)), None)
+        if kind is None and isinstance(default, Number | tuple | list):
+            kind = list
+    if kind is None or _fits(kind, value):
+        return None
+    allowed = SCALAR_KINDS.get(kind, "a number or a list of numbers")
+    return f"must be {allowed}, got {show(value)}"
+
+
+def _fits(kind, value):
+    is_number = isinstance(value, Number) and not isinstance(value, bool)
+    if kind in (bool, str):
+        return isinstance(value, kind)
+    if kind is int:
+        return is_number and isinstance(value, int)
+    if kind is float or is_number:
+        return is_number
+    try:  # a number or a rectangular list of numbers
+        numeric_array(None, value)
+    except ConfigError:
+        return False
+    return isinstance(value, list)
+
+
+@functools.lru_cache(maxsize=256)
+def _signature(target):
+    return inspect.signature(target)
+
+
+def build_component(params, group, **context):
+    """Call ``params["_target_"]`` with the other keys plus the ``context`` values it accepts
+    (those its group is given: :data:`INJECTED`)."""
+    unexpected = set(context) - INJECTED[group]
+    if unexpected:
+        raise TypeError(f"a {group} factory is not given {sorted(unexpected)}")
+    params = dict(params)
+    target = resolve_target(params.pop("_target_"), f"{group}._target_")
+    signature = _signature(target.function)
+    accepted = [
+        name for name, p in signature.parameters.items()
+        if name not in context and p.kind is not inspect.Parameter.VAR_KEYWORD
+    ]
+    for key, value in params.items():
+        if key not in accepted:
+            raise ConfigError(f"{group}.{key}", no_such_key(accepted))
+        message = _type_error(signature.parameters[key], value)
+        if message:
+            raise ConfigError(f"{group}.{key}", message)
+    extra = {k: v for k, v in context.items() if k in signature.parameters}
+    try:
+        return target(**params, **extra)
+    except ConfigError as err:
+        raise err.under(group) from None
+    except (ValueError, TypeError) as err:
+        raise ConfigError(group, str(err)) from None
+
+
+def no_such_key(allowed):
+    return f"no such key; {allowed_names(k for k in allowed if k != '_target_')}"

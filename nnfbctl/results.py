@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.record.read import read_override_list, split_override
 
 TIMESERIES = "timeseries.parquet"
 UNREADABLE = "unreadable"  # the status of a folder whose files cannot be read
@@ -26,19 +27,6 @@ def _yaml_load(text):
     import yaml
 
     return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
-
-
-def read_override_list(run):
-    """The run's command-line overrides as written (``["gains.Kv=30", ...]``)."""
-    from nnfbctl.record.read import read_yaml_list
-
-    return read_yaml_list(Path(run) / ".hydra" / "overrides.yaml")
-
-
-def split_override(item):
-    """``"+gains.Kv=30"`` -> ``("gains.Kv", "30")``."""
-    key, _, value = item.partition("=")
-    return key.lstrip("+~"), value
 
 
 def _hydra_config(run):

@@ -15,7 +15,7 @@ from hydra.experimental.callback import Callback
 
 from nnfbctl.config.hydra_settings import check_folder_text
 from nnfbctl.errors import ConfigError
-from nnfbctl.errors_cli import exits_on_error
+from nnfbctl.errors_cli import exits_on_error, on_refusal
 from nnfbctl.paths import display_path
 from nnfbctl.record.atomic import WriteError, open_no_link, write_file
 
@@ -235,3 +235,6 @@ def undo_run():
     if _claimed is not None:
         _claimed.undo()
         _claimed = None
+
+
+on_refusal(undo_run)

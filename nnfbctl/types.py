@@ -12,6 +12,14 @@ class Measurement(NamedTuple):
     qdot: jax.Array
 
 
+class DesignDocument(NamedTuple):
+    """A design folder's ``design.json`` (read and checked when the run is built), handed to a
+    controller that runs a design (``Controller.design_folder_key``)."""
+
+    folder: str
+    document: dict
+
+
 class ReferenceSample(NamedTuple):
     """Desired trajectory and its first two derivatives at one time."""
 

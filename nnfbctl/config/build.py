@@ -10,7 +10,6 @@
 
 import dataclasses
 import functools
-import inspect
 import math
 import re
 from dataclasses import dataclass
@@ -22,22 +21,21 @@ import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from nnfbctl import registry
 from nnfbctl.config.schema import INTEGRATORS, SCHEMAS, SINKS
 from nnfbctl.engine.simulate import sample_shapes, step_count
 from nnfbctl.errors import (
     ConfigError,
     gain_matrix,
-    numeric_array,
     require_integer,
     require_positive,
     require_seed,
     show,
 )
-from nnfbctl.errors import allowed as allowed_names
 from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
 from nnfbctl.protocols import Controller, capability_refusal, missing_capabilities
 from nnfbctl.pytree import leaf
+from nnfbctl.registry import build_component, no_such_key, resolve_target
+from nnfbctl.types import DesignDocument
 
 COMPONENT_GROUPS = ("plant", "controller", "reference", "world", "actuator")  # of a run
 TOP_LEVEL_KEYS = (*COMPONENT_GROUPS, "gains", "sim", "record", "objective")
@@ -59,95 +57,6 @@ def check_targets(node, path=""):
             check_targets(item, f"{path}[{i}]")
 
 
-def resolve_target(target, key):
-    """The registered factory named by ``target`` at config key ``key`` (``plant._target_``)."""
-    group = key.rpartition("._target_")[0]
-    if not isinstance(target, str):
-        raise ConfigError(key, f"must be the name of a factory, got {target!r}")
-    if group not in registry.COMPONENT_PACKAGES:
-        raise ConfigError(key, f"{target!r} is refused: only the plant, controller and "
-                          "reference of a config name a factory")
-    try:
-        return _resolve_cached(target, group)
-    except registry.UnknownTarget:
-        names = ", ".join(t.rsplit(".", 2)[-2] + "." + t.rsplit(".", 1)[-1]
-                          for t in registry.known(group))
-        raise ConfigError(key, f"{target!r} is refused: not a {group} factory of nnfb "
-                          f"(known: {names}; nnfb list {group})") from None
-
-
-@functools.lru_cache(maxsize=256)
-def _resolve_cached(target, group):
-    return registry.resolve(target, group)
-
-
-SCALAR_KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
-
-
-def _type_error(parameter, value):
-    """A message if ``value`` does not fit the factory ``parameter``: its annotation (``float``,
-    ``int``, ``bool``, ``str``: a single value of that kind) or else the type of its default (a
-    number or a list of numbers for a numeric default; the factory checks the shape)."""
-    kind = parameter.annotation
-    if kind not in SCALAR_KINDS:
-        default = parameter.default
-        kind = next((k for k in (bool, str) if isinstance(default, k)), None)
-        if kind is None and isinstance(default, Number | tuple | list):
-            kind = list
-    if kind is None or _fits(kind, value):
-        return None
-    allowed = SCALAR_KINDS.get(kind, "a number or a list of numbers")
-    return f"must be {allowed}, got {show(value)}"
-
-
-def _fits(kind, value):
-    is_number = isinstance(value, Number) and not isinstance(value, bool)
-    if kind in (bool, str):
-        return isinstance(value, kind)
-    if kind is int:
-        return is_number and isinstance(value, int)
-    if kind is float or is_number:
-        return is_number
-    try:  # a number or a rectangular list of numbers
-        numeric_array(None, value)
-    except ConfigError:
-        return False
-    return isinstance(value, list)
-
-
-@functools.lru_cache(maxsize=256)
-def _signature(target):
-    return inspect.signature(target)
-
-
-def build_component(params, group, **context):
-    """Call ``params["_target_"]`` with the other keys plus the ``context`` values it accepts
-    (those its group is given: :data:`nnfbctl.registry.INJECTED`)."""
-    unexpected = set(context) - registry.INJECTED[group]
-    if unexpected:
-        raise TypeError(f"a {group} factory is not given {sorted(unexpected)}")
-    params = dict(params)
-    target = resolve_target(params.pop("_target_"), f"{group}._target_")
-    signature = _signature(target.function)
-    accepted = [
-        name for name, p in signature.parameters.items()
-        if name not in context and p.kind is not inspect.Parameter.VAR_KEYWORD
-    ]
-    for key, value in params.items():
-        if key not in accepted:
-            raise ConfigError(f"{group}.{key}", no_such_key(accepted))
-        message = _type_error(signature.parameters[key], value)
-        if message:
-            raise ConfigError(f"{group}.{key}", message)
-    extra = {k: v for k, v in context.items() if k in signature.parameters}
-    try:
-        return target(**params, **extra)
-    except ConfigError as err:
-        raise err.under(group) from None
-    except (ValueError, TypeError) as err:
-        raise ConfigError(group, str(err)) from None
-
-
 @dataclass
 class Setup:
     """Everything one run needs, built and checked."""
@@ -166,10 +75,6 @@ class Setup:
         return {"t_final": sim["t_final"], "dt": sim["dt"], "method": sim["integrator"],
                 "every": record["every"], "bound": sim["bound"],
                 "final_window": record["final_window"], "sampling": self.sampling}
-
-
-def no_such_key(allowed):
-    return f"no such key; {allowed_names(k for k in allowed if k != '_target_')}"
 
 
 def check_keys(job):
@@ -503,6 +408,16 @@ def plants_offering(capability):
     return tuple(offering)
 
 
+def read_design_folder(folder, key):
+    """The :class:`~nnfbctl.types.DesignDocument` of the design folder ``folder`` (config key
+    ``key``), for a controller that runs a design."""
+    from nnfbctl.design.folder import read_design
+
+    if not isinstance(folder, str):
+        raise ConfigError(key, f"must be the path of a design folder, got {show(folder)}")
+    return DesignDocument(folder, read_design(folder, key=key))
+
+
 def build(cfg, choices=None, follows=None):
     """Check the whole config and build the components of one run. ``cfg`` is the composed
     config or its :func:`job_config`; ``choices`` (the config-group options) name components in
@@ -547,6 +462,10 @@ def _build(job, choices):
     known_type = controller_type(controller_params)
     if known_type is not None:  # before its factory meets a plant it cannot work with
         check_compatible(plant, known_type, choices or {})
+        folder_key = known_type.design_folder_key
+        if controller_params.get(folder_key) is not None:
+            controller_params[folder_key] = read_design_folder(
+                controller_params[folder_key], f"controller.{folder_key}")
     sampling = build_sampling(sample_period, sample_delay, sim)
     controller = build_component(controller_params, "controller", plant=plant, sampling=sampling,
                                  reference=reference, **gains)

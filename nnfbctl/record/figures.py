@@ -17,7 +17,7 @@ import numpy as np
 
 from nnfbctl.errors import ConfigError
 from nnfbctl.record.atomic import atomic_path
-from nnfbctl.results import split_override
+from nnfbctl.record.read import split_override
 
 SI_UNITS = {"position": "rad", "velocity": "rad/s", "input": "N·m", "length": "m"}
 GENERIC_UNITS = {"position": "a.u.", "velocity": "a.u./s", "input": "a.u.", "length": "a.u."}
@@ -315,14 +315,6 @@ def save(fig, out, dpi=110):
     return out
 
 
-def plot_run(run, out=None):
-    """``nnfb plot RUN``: the run's figure, written to ``out`` (default ``RUN/figure.png``)."""
-    from nnfbctl.results import load_run
-
-    out = check_output(out or Path(run) / "figure.png")
-    return save(run_figure(load_run(run)), out)
-
-
 def animation_frames(t, fps, speed):
     """Indices of the samples shown at ``fps`` frames per second, ``speed`` simulated seconds
     per second of animation."""
@@ -368,7 +360,7 @@ def arm_points(frame):
     from the run's config; refused for plants without a drawing."""
     import jax
 
-    from nnfbctl.config.build import build_component
+    from nnfbctl.registry import build_component
 
     plant = build_component(frame.attrs["config"]["plant"], "plant")
     if not plant.can_draw():

@@ -49,6 +49,17 @@ def read_json_object(path, missing=None):
     return value
 
 
+def read_override_list(run):
+    """The run's command-line overrides as written (``["gains.Kv=30", ...]``)."""
+    return read_yaml_list(Path(run) / ".hydra" / "overrides.yaml")
+
+
+def split_override(item):
+    """``"+gains.Kv=30"`` -> ``("gains.Kv", "30")``."""
+    key, _, value = item.partition("=")
+    return key.lstrip("+~"), value
+
+
 def read_yaml_list(path):
     """The YAML list in ``path`` (``[]`` if there is no file), each item as text."""
     import yaml

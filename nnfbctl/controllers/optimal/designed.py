@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from nnfbctl.controllers.base import NO_STATE
-from nnfbctl.design.folder import read_design
 from nnfbctl.design.policies import Policy, policy_from_json
 from nnfbctl.errors import ConfigError
 from nnfbctl.paths import display_path
 from nnfbctl.protocols import Controller
 from nnfbctl.pytree import component, field_values
-from nnfbctl.registry import factory
+from nnfbctl.registry import build_component, factory
+from nnfbctl.types import DesignDocument
 
 INITIAL_CONDITIONS = ("x0", "world")  # what a run may change of the design's plant
 
@@ -61,17 +61,17 @@ class Designed(Controller):
     model: object  # the design's plant: a value-gradient policy reads its g(x)
 
     needs = ()  # the policy's (the subclasses below), checked once it is known
+    design_folder_key = "design"
 
     @factory("controller")
     @classmethod
-    def create(cls, plant, design: str | None = None):
-        """``design``: the folder ``nnfb design`` wrote."""
-        from nnfbctl.config.build import build_component
-
+    def create(cls, plant, design: DesignDocument | None = None):
+        """``design``: the folder ``nnfb design`` wrote (its ``design.json``, read when the
+        run is built)."""
         if design is None:
             raise ConfigError("design", "name the folder of a design (nnfb design ...; "
                               "controller.design=designs/DATE/TIME)")
-        document = read_design(design, key="design")
+        design, document = design
         designed_plant = build_component(document["config"]["plant"], "plant")
         run_plant = plant.without_actuator
         where = f"{display_path(design)} was designed for plant={document.get('plant')}"
