@@ -15,8 +15,8 @@ from nnfbctl.controllers.adaptive.adaptive_ct import AdaptiveComputedTorque
 from nnfbctl.controllers.classical.pd import PD
 from nnfbctl.controllers.nn.lewis_nn import LewisNN
 from nnfbctl.errors import ConfigError
-from nnfbctl.nn.inputs import NNInput
-from nnfbctl.nn.tuning import tracking_lyapunov
+from nnfbctl.networks.inputs import NNInput
+from nnfbctl.networks.tuning import tracking_lyapunov
 from nnfbctl.plants.mechanical import MechanicalPlant
 from nnfbctl.plants.twolink import TwoLinkArm
 from nnfbctl.protocols import CAPABILITIES, Controller

@@ -13,8 +13,8 @@ from nnfbctl import claims
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.errors import ConfigError
-from nnfbctl.fuzzy.membership import bell, elastic, gaussian
-from nnfbctl.fuzzy.rules import RuleGrid
+from nnfbctl.fuzzy_systems.membership import bell, elastic, gaussian
+from nnfbctl.fuzzy_systems.rules import RuleGrid
 
 
 def rms(x):

@@ -14,7 +14,7 @@ LAYERS = (
     ("kernel", ("errors", "types", "paths", "pytree", "linalg", "interrupts", "noise",
                 "protocols", "registry", "progress")),
     ("engine", ("engine",)),
-    ("components", ("plants", "actuators", "references", "nn", "fuzzy", "controllers",
+    ("components", ("plants", "actuators", "references", "networks", "fuzzy_systems", "controllers",
                     "design")),
     ("record", ("record", "design.folder")),
     ("config", ("config",)),

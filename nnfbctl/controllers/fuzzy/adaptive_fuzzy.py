@@ -4,11 +4,11 @@ controllers"; 000 and 001 "Elastic fuzzy logic control"; CATALOG 3.4 ``fuzzy``,
 
     tau = W^T Phi(z) + Kv r
 
-``Phi`` the normalized basis of the rule grid ``rules`` (:mod:`nnfbctl.fuzzy.rules`) over the
-signals it names, estimating the arm's function ``f = M zeta1 + Vm zeta2 + G + F`` (002 eq.
-21) as the NN controllers do; the seed writes ``u = -Kv r - g_hat`` with the opposite sign
-convention for ``u``. ``W`` and the membership parameters are tuned by the laws of
-:mod:`nnfbctl.fuzzy.tuning`:
+``Phi`` the normalized basis of the rule grid ``rules`` (:mod:`nnfbctl.fuzzy_systems.rules`)
+over the signals it names, estimating the arm's function ``f = M zeta1 + Vm zeta2 + G + F``
+(002 eq. 21) as the NN controllers do; the seed writes ``u = -Kv r - g_hat`` with the opposite
+sign convention for ``u``. ``W`` and the membership parameters are tuned by the laws of
+:mod:`nnfbctl.fuzzy_systems.tuning`:
 
 * ``fuzzy``: Gaussian sets ``exp(-a^2 (z - b)^2)``, ``a`` and ``b`` tuned (gains ``Ka, ka``,
   ``Kb, kb``);
@@ -24,9 +24,9 @@ width (``width_min``, ``width_max``: ``1 / |a|``) and the fuzzy system's output
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
-from nnfbctl.fuzzy.membership import KINDS, bounded_parameters, membership_signals
-from nnfbctl.fuzzy.rules import DEFAULT_RULES, RuleGrid, rule_inputs
-from nnfbctl.fuzzy.tuning import project, tuned_rates, tuning_gains
+from nnfbctl.fuzzy_systems.membership import KINDS, bounded_parameters, membership_signals
+from nnfbctl.fuzzy_systems.rules import DEFAULT_RULES, RuleGrid, rule_inputs
+from nnfbctl.fuzzy_systems.tuning import project, tuned_rates, tuning_gains
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory

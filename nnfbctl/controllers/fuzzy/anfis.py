@@ -13,13 +13,13 @@ estimates the rest ``w`` by three subsystems, kept apart so that each stays read
    constant consequents.
 
 Each subsystem's rule ``l`` reads ``y^l = c_0^l + c^l . x`` (the Takagi-Sugeno rule of 004);
-with product inference and the normalized firing strengths ``Phi`` (:mod:`nnfbctl.fuzzy.rules`)
-its output is ``W_s^T (Phi_s(z_s) kron [1, x_s])``. The input sets are generalized bells
-``1 / (1 + |(z - c) / a|^(2 b))``.
+with product inference and the normalized firing strengths ``Phi``
+(:mod:`nnfbctl.fuzzy_systems.rules`) its output is ``W_s^T (Phi_s(z_s) kron [1, x_s])``. The
+input sets are generalized bells ``1 / (1 + |(z - c) / a|^(2 b))``.
 
 Where this differs from 004: 004 tunes on the estimation error ``E = w_hat - w``, which needs
 the measured acceleration; here the estimate is tuned online on the filtered error ``r`` with
-the law of :mod:`nnfbctl.fuzzy.tuning` (consequents ``W``, and the bells' widths, slopes and
+the law of :mod:`nnfbctl.fuzzy_systems.tuning` (consequents ``W``, and the bells' widths, slopes and
 centres), in the Lyapunov form of Lewis's controllers: the accelerations are the filtered-error
 signals ``zeta1 = qd'' + Lam edot`` (for ``qdd``) and ``zeta2 = qd' + Lam e`` (for ``qdot``) of
 002 eq. 21, and
@@ -36,9 +36,9 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.errors import gain_matrix
-from nnfbctl.fuzzy.membership import KINDS, bounded_parameters, membership_signals
-from nnfbctl.fuzzy.rules import RuleGrid, rule_inputs
-from nnfbctl.fuzzy.tuning import project, tuned_rates, tuning_gains
+from nnfbctl.fuzzy_systems.membership import KINDS, bounded_parameters, membership_signals
+from nnfbctl.fuzzy_systems.rules import RuleGrid, rule_inputs
+from nnfbctl.fuzzy_systems.tuning import project, tuned_rates, tuning_gains
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory

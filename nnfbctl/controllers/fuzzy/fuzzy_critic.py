@@ -2,8 +2,8 @@
 controller", "Adaptive reinforcement learning"; CATALOG 3.4 ``critic_nn`` with the critic a
 fuzzy system).
 
-Action, a fuzzy system on the rule grid ``rules`` (:mod:`nnfbctl.fuzzy.rules`, fixed Gaussian
-sets), and critic, a fuzzy system on the filtered error ``r`` (grid ``critic_rules``)::
+Action, a fuzzy system on the rule grid ``rules`` (:mod:`nnfbctl.fuzzy_systems.rules`, fixed
+Gaussian sets), and critic, a fuzzy system on the filtered error ``r`` (grid ``critic_rules``)::
 
     tau = W2^T Phi2(z) + Kv r
     R   = W1^T Phi1(r) + rho,               rho = tanh(alpha r)
@@ -32,7 +32,7 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.errors import require_nonnegative, require_positive
-from nnfbctl.fuzzy.rules import DEFAULT_RULES, RuleGrid, rule_inputs
+from nnfbctl.fuzzy_systems.rules import DEFAULT_RULES, RuleGrid, rule_inputs
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory

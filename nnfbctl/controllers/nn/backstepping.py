@@ -46,8 +46,8 @@ from nnfbctl.controllers.nn.lewis_nn import (
 )
 from nnfbctl.errors import gain_matrix, require_positive, require_seed
 from nnfbctl.linalg import mv
-from nnfbctl.nn.inputs import plain_input
-from nnfbctl.nn.sigmoid import with_bias
+from nnfbctl.networks.inputs import plain_input
+from nnfbctl.networks.sigmoid import with_bias
 from nnfbctl.plants.driven import positive_per_joint
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory

@@ -5,9 +5,9 @@ CMAC 002 Fig. 3; CATALOG 3.4 ``flnn``).
     W'  = F phi(s) r^T - kappa F ||r|| W
 
 Only ``W`` is tuned (the first layer of an RBF or CMAC net is fixed, 002 text after eq. 14);
-``W(0) = 0``. The basis (:mod:`nnfbctl.nn.basis`, ``controller.basis``) is a tensor-product grid
-of ``centers`` points per component over ``[grid_min, grid_max]``: ``rbf`` Gaussians of
-variance ``variance`` (eq. 12, ``v``), ``cmac`` triangles one grid spacing wide.
+``W(0) = 0``. The basis (:mod:`nnfbctl.networks.basis`, ``controller.basis``) is a
+tensor-product grid of ``centers`` points per component over ``[grid_min, grid_max]``: ``rbf``
+Gaussians of variance ``variance`` (eq. 12, ``v``), ``cmac`` triangles one grid spacing wide.
 
 The basis argument ``s`` is the arm's state ``[q, qdot]`` (``input=plain``) or, with
 ``input=preprocessed``, ``[cos q_r, sin q_r, q_p, qdot]`` (the joint part of 002 eq. 33): a grid
@@ -27,9 +27,9 @@ from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.lewis_nn import check_robust_gains
 from nnfbctl.errors import ConfigError, per_entry, require_integer, require_positive, show
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.basis import BASES, basis, grid_centers
-from nnfbctl.nn.inputs import NNInput
-from nnfbctl.nn.tuning import e_modification, robustifying_term, tracking_lyapunov
+from nnfbctl.networks.basis import BASES, basis, grid_centers
+from nnfbctl.networks.inputs import NNInput
+from nnfbctl.networks.tuning import e_modification, robustifying_term, tracking_lyapunov
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory
 

@@ -13,7 +13,7 @@ HJB equation for the arm when (eqs. 52-54, and ``R^-1 = Q22``)::
 
 (``Lam_s`` symmetric, from the Lyapunov equation; ``Z`` any antisymmetric matrix, so ``Lam``
 need not be symmetric). The controller (eq. 56), with the one-layer NN of 002 ("a one-layer
-FLNN is used here") on the fixed basis of :mod:`nnfbctl.nn.fixed_basis`, tuned as in Table 1
+FLNN is used here") on the fixed basis of :mod:`nnfbctl.networks.fixed_basis`, tuned as in Table 1
 (output layer) and the robustifying term of Table 1::
 
     tau = W^T phi(x) + R^-1 (edot + Lam e) - v,    W' = F phi r^T - kappa F ||r|| W,
@@ -44,15 +44,15 @@ from nnfbctl.errors import (
     show,
 )
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.fixed_basis import (
+from nnfbctl.networks.fixed_basis import (
     basis,
     one_layer_rate,
     smallest_eigenvalue,
     square_matrix,
 )
-from nnfbctl.nn.inputs import plain_input
-from nnfbctl.nn.sigmoid import random_hidden_weights
-from nnfbctl.nn.tuning import robustifying_term
+from nnfbctl.networks.inputs import plain_input
+from nnfbctl.networks.sigmoid import random_hidden_weights
+from nnfbctl.networks.tuning import robustifying_term
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 

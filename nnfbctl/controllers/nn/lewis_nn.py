@@ -17,7 +17,7 @@ output; the price is a slightly larger tracking error, 002 text after Table 1)::
     V' = G x sigma^T ||r|| - kappa G ||r|| V
 
 NN input ``x = [1, e, edot, qd, qd', qd'']`` (002 eq. 22, with a bias unit) or, with
-``input=preprocessed``, 002 eq. 33 (:mod:`nnfbctl.nn.inputs`). ``F = F I`` and ``G = G I`` are
+``input=preprocessed``, 002 eq. 33 (:mod:`nnfbctl.networks.inputs`). ``F = F I`` and ``G = G I`` are
 taken as scalar multiples of the identity. ``W(0) = 0``; ``V(0)`` uniform on
 ``[-V_init_scale, V_init_scale]`` from ``seed`` so that the hidden layer starts with a spread of
 features. The weights are part of the closed-loop ODE state.
@@ -42,9 +42,9 @@ from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.ultimate_bound import reference_bound, ultimate_bound
 from nnfbctl.errors import require_integer, require_nonnegative, require_positive, require_seed
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.inputs import NNInput
-from nnfbctl.nn.sigmoid import random_hidden_weights, sigmoid_layer
-from nnfbctl.nn.tuning import TUNING_RATES, robustifying_term, tracking_lyapunov
+from nnfbctl.networks.inputs import NNInput
+from nnfbctl.networks.sigmoid import random_hidden_weights, sigmoid_layer
+from nnfbctl.networks.tuning import TUNING_RATES, robustifying_term, tracking_lyapunov
 from nnfbctl.pytree import component, leaf, static
 from nnfbctl.registry import factory
 

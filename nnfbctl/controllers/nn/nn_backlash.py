@@ -33,7 +33,7 @@ from nnfbctl.controllers.nn.compensation import (
 )
 from nnfbctl.errors import require_integer, require_nonnegative, require_positive
 from nnfbctl.linalg import tmv
-from nnfbctl.nn.sigmoid import random_hidden_weights, sigmoid_layer, with_bias
+from nnfbctl.networks.sigmoid import random_hidden_weights, sigmoid_layer, with_bias
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 

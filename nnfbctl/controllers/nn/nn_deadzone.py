@@ -42,7 +42,7 @@ from nnfbctl.controllers.nn.compensation import (
     tracking_law,
 )
 from nnfbctl.errors import ConfigError, require_integer, require_nonnegative, require_positive
-from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
+from nnfbctl.networks.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 

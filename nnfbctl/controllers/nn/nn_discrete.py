@@ -79,9 +79,9 @@ from nnfbctl.errors import (
     show,
 )
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.fixed_basis import basis
-from nnfbctl.nn.inputs import plain_input
-from nnfbctl.nn.sigmoid import random_hidden_weights, with_bias
+from nnfbctl.networks.fixed_basis import basis
+from nnfbctl.networks.inputs import plain_input
+from nnfbctl.networks.sigmoid import random_hidden_weights, with_bias
 from nnfbctl.protocols import Controller
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory

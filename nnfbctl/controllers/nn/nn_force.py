@@ -35,9 +35,9 @@ from nnfbctl.errors import (
     require_seed,
 )
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.inputs import plain_input
-from nnfbctl.nn.sigmoid import random_hidden_weights, sigmoid_layer
-from nnfbctl.nn.tuning import backprop_rates, robustifying_term
+from nnfbctl.networks.inputs import plain_input
+from nnfbctl.networks.sigmoid import random_hidden_weights, sigmoid_layer
+from nnfbctl.networks.tuning import backprop_rates, robustifying_term
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 

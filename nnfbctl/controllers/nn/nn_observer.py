@@ -11,7 +11,7 @@ and ``x1_tilde = q - x1_hat``, the observer (eqs. 37-39) is::
 
 ``M(q)`` is known (the plant's, as 002 assumes); the observer NN ``Wo^T sigma_o(x_hat)``
 estimates the rest of the dynamics, ``Vm qdot + G + F``, as a one-layer NN on the fixed basis
-of :mod:`nnfbctl.nn.fixed_basis` with input ``[1, x1_hat, x2_hat]``, tuned as 002 says "by a
+of :mod:`nnfbctl.networks.fixed_basis` with input ``[1, x1_hat, x2_hat]``, tuned as 002 says "by a
 variant of Table 1" with the only error it has, the output error::
 
     Wo' = -Fo sigma_o x1_tilde^T - kappa_o Fo ||x1_tilde|| Wo
@@ -41,8 +41,8 @@ from nnfbctl.errors import (
     require_seed,
 )
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.fixed_basis import basis, safe_norm
-from nnfbctl.nn.sigmoid import random_hidden_weights
+from nnfbctl.networks.fixed_basis import basis, safe_norm
+from nnfbctl.networks.sigmoid import random_hidden_weights
 from nnfbctl.plants.mechanical import solve_inertia
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory

@@ -39,9 +39,9 @@ from nnfbctl.errors import (
     show,
 )
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.inputs import NNInput
-from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
-from nnfbctl.nn.tuning import backprop_rates, robustifying_term, tracking_lyapunov
+from nnfbctl.networks.inputs import NNInput
+from nnfbctl.networks.sigmoid import sigmoid_layer, with_bias
+from nnfbctl.networks.tuning import backprop_rates, robustifying_term, tracking_lyapunov
 from nnfbctl.protocols import require
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory

@@ -4,7 +4,7 @@ CATALOG 3.4 ``dral``, ``critic_nn``).
 
 Both keep the PD critic loop and the robustifying term of 002 Table 1 and tune a one-layer net
 ``W^T sigma(x)`` whose hidden layer ``sigma(x) = sigma(V0^T x)`` is fixed (random, seeded; 002
-eq. 43 writes ``sigma(x)``, a basis), with ``x`` the NN input of :mod:`nnfbctl.nn.inputs`::
+eq. 43 writes ``sigma(x)``, a basis), with ``x`` the NN input of :mod:`nnfbctl.networks.inputs`::
 
     tau = W^T sigma(x) + Kv r - v,      v = -Kz (||W|| + Zm) r
 
@@ -39,9 +39,9 @@ from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.lewis_nn import check_robust_gains, initial_hidden_weights
 from nnfbctl.errors import require_positive
 from nnfbctl.linalg import mv, tmv
-from nnfbctl.nn.inputs import NNInput
-from nnfbctl.nn.sigmoid import sigmoid_layer, with_bias
-from nnfbctl.nn.tuning import robustifying_term
+from nnfbctl.networks.inputs import NNInput
+from nnfbctl.networks.sigmoid import sigmoid_layer, with_bias
+from nnfbctl.networks.tuning import robustifying_term
 from nnfbctl.pytree import component, static
 from nnfbctl.registry import factory
 

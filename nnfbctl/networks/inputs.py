@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import jax.numpy as jnp
 
 from nnfbctl.errors import ConfigError
-from nnfbctl.nn.sigmoid import with_bias
+from nnfbctl.networks.sigmoid import with_bias
 from nnfbctl.protocols import require
 
 KINDS = ("plain", "preprocessed")

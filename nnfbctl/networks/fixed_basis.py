@@ -4,7 +4,7 @@ one-layer tuning law and small matrix checks.
 A one-layer NN ``W^T phi(x)`` with a fixed basis is what 002 uses in its HJB-optimal controller
 ("a one-layer FLNN is used here", after eq. 56) and in the NN observer (eqs. 37-41, "both
 sigma_0 and sigma_c must be selected as bases"). The basis here is the sigmoid hidden layer of
-Table 1 (:func:`nnfbctl.nn.sigmoid.sigmoid_layer`) with its input weights drawn once from a
+Table 1 (:func:`nnfbctl.networks.sigmoid.sigmoid_layer`) with its input weights drawn once from a
 seed and never tuned (a random-feature functional link), so that it spans a spread of features
 of the NN input as Table 1's ``V(0)`` does.
 """
@@ -13,7 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.errors import ConfigError, numeric_array, show
-from nnfbctl.nn.sigmoid import sigmoid_layer
+from nnfbctl.networks.sigmoid import sigmoid_layer
 
 
 def basis(V, x):

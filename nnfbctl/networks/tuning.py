@@ -31,7 +31,7 @@ def e_modification(kappa, r_norm, W):
 def backprop_rates(W, V, x, layer, r, F, G, kappa):
     """002 Table 1: ``W' = F sigma r^T - F sigma' V^T x r^T - kappa F ||r|| W``,
     ``V' = G x (sigma'^T W r)^T - kappa G ||r|| V``; ``layer`` is
-    :func:`~nnfbctl.nn.sigmoid.sigmoid_layer` of ``(V, x)``."""
+    :func:`~nnfbctl.networks.sigmoid.sigmoid_layer` of ``(V, x)``."""
     sigma, s_prime, Vx = layer
     r_norm = jnp.linalg.norm(r)
     sigma_prime_Vx = jnp.pad(s_prime * Vx, (1, 0))

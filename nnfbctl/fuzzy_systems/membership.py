@@ -47,7 +47,7 @@ KINDS = {
 
 
 def initial_parameters(kind, centres, spacing):
-    """The partition of :func:`nnfbctl.fuzzy.rules.RuleGrid` for ``kind``: sets centred on
+    """The partition of :func:`nnfbctl.fuzzy_systems.rules.RuleGrid` for ``kind``: sets centred on
     ``centres`` (shape ``(inputs, sets)``), neighbours ``spacing`` apart, overlapping at about
     a third to a half of their peak."""
     ones = np.ones_like(centres)

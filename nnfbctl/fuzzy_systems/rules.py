@@ -20,7 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.errors import ConfigError, numeric_array, require_integer, show
-from nnfbctl.fuzzy.membership import KINDS, TINY, initial_parameters
+from nnfbctl.fuzzy_systems.membership import KINDS, TINY, initial_parameters
 from nnfbctl.linalg import mv
 from nnfbctl.pytree import component, static
 
