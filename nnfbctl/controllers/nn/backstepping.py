@@ -40,6 +40,7 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController, tracking_errors
 from nnfbctl.controllers.nn.lewis_nn import (
+    NetGains,
     check_net,
     initial_hidden_weights,
     tuned_net,
@@ -53,21 +54,6 @@ from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 
 NET_KEYS = ("hidden", "F", "G", "kappa", "Kz", "Zm")
-
-
-@component
-class NetGains:
-    """The tuning constants of one net (``F = F I``, ``G = G I``, ``kappa``, ``Kz``, ``Zm``)."""
-
-    F: jnp.ndarray
-    G: jnp.ndarray
-    kappa: jnp.ndarray
-    Kz: jnp.ndarray
-    Zm: jnp.ndarray
-
-    @classmethod
-    def create(cls, F, G, kappa, Kz, Zm):
-        return cls(*(jnp.asarray(v, float) for v in (F, G, kappa, Kz, Zm)))
 
 
 def two_nets(n_outer_inputs, n_inner_inputs, outer, inner, V_init_scale, seed):

@@ -79,6 +79,23 @@ def check_net(prefix="", **keys):
             require_nonnegative(name, value)
 
 
+@component
+class NetGains:
+    """The tuning constants of one Lewis net (002 Table 1): ``F = F I``, ``G = G I``, the
+    e-modification ``kappa``, the robustifying term's ``Kz`` and ``Zm``; shared by every law of
+    the family (:func:`tuned_net`)."""
+
+    F: jnp.ndarray
+    G: jnp.ndarray
+    kappa: jnp.ndarray
+    Kz: jnp.ndarray
+    Zm: jnp.ndarray
+
+    @classmethod
+    def create(cls, F, G, kappa, Kz, Zm):
+        return cls(*(leaf(v) for v in (F, G, kappa, Kz, Zm)))
+
+
 class TunedNet(NamedTuple):
     """One two-layer NN at one instant: its output, the robustifying term ``v`` and the weight
     rates of the backprop-type law tuned on an error signal."""
@@ -91,14 +108,15 @@ class TunedNet(NamedTuple):
     V_norm: jnp.ndarray
 
 
-def tuned_net(W, V, x, r, gains):
-    """The net ``W^T sigma(V^T x)`` with ``v = -Kz (||Z|| + Zm) r`` and Table 1's tuning law
-    driven by the error ``r`` (the filtered error of the tracking law, or the inner-loop error
-    of a backstepping design); ``gains`` holds ``F, G, kappa, Kz, Zm``."""
+def tuned_net(W, V, x, r, gains, tuning="backprop"):
+    """The net ``W^T sigma(V^T x)`` with ``v = -Kz (||Z|| + Zm) r`` and the tuning law of
+    Table 1 (``backprop``) or Table 2 (``hebbian``) driven by the error ``r`` (the filtered
+    error of the tracking law, or the inner-loop error of a backstepping design); ``gains`` is
+    the net's :class:`NetGains`."""
     layer = sigmoid_layer(V, x)
     W_norm, V_norm = jnp.linalg.norm(W), jnp.linalg.norm(V)
     v = robustifying_term(gains.Kz, gains.Zm, (W_norm, V_norm), r)
-    W_dot, V_dot = TUNING_RATES["backprop"](W, V, x, layer, r, gains.F, gains.G, gains.kappa)
+    W_dot, V_dot = TUNING_RATES[tuning](W, V, x, layer, r, gains.F, gains.G, gains.kappa)
     return TunedNet(tmv(W, layer[0]), v, W_dot, V_dot, W_norm, V_norm)
 
 
@@ -106,11 +124,7 @@ def tuned_net(W, V, x, r, gains):
 class LewisNN(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
-    F: float
-    G: float
-    kappa: float
-    Kz: float
-    Zm: float
+    net: NetGains
     V0: jnp.ndarray
     eps_N: float
     tuning: str = static("backprop")
@@ -147,8 +161,8 @@ class LewisNN(FilteredErrorController):
         check_robust_gains(Kz, Zm)
         nn_input = NNInput.create(input, plant)
         V0 = initial_hidden_weights(nn_input.size(Kv.shape[0]), hidden, V_init_scale, seed)
-        scalars = (leaf(v) for v in (F, G, kappa, Kz, Zm))
-        return cls(Kv, Lam, *scalars, V0, leaf(eps_N), tuning, nn_input)
+        return cls(Kv, Lam, NetGains.create(F, G, kappa, Kz, Zm), V0, leaf(eps_N), tuning,
+                   nn_input)
 
     @property
     def hidden(self):
@@ -162,15 +176,10 @@ class LewisNN(FilteredErrorController):
         W, V = z["W"], z["V"]
         err = filtered_errors(meas, ref, self.Lam)
         r = err.r
-        x = self.nn_input(meas, ref, err)
-        layer = sigmoid_layer(V, x)
-        f_hat = tmv(W, layer[0])
-        W_norm, V_norm = jnp.linalg.norm(W), jnp.linalg.norm(V)
-        v = robustifying_term(self.Kz, self.Zm, (W_norm, V_norm), r)
-        tau = f_hat + mv(self.Kv, r) - v
-        W_dot, V_dot = TUNING_RATES[self.tuning](W, V, x, layer, r, self.F, self.G, self.kappa)
-        signals = {"W_norm": W_norm, "V_norm": V_norm, "nn_output": f_hat}
-        return tau, {"W": W_dot, "V": V_dot}, signals
+        net = tuned_net(W, V, self.nn_input(meas, ref, err), r, self.net, self.tuning)
+        tau = net.output + mv(self.Kv, r) - net.robustifying
+        signals = {"W_norm": net.W_norm, "V_norm": net.V_norm, "nn_output": net.output}
+        return tau, {"W": net.W_dot, "V": net.V_dot}, signals
 
     def diagnostics(self, plant, t, meas, ref, z):
         if self.tuning == "backprop":
@@ -189,5 +198,5 @@ class LewisNN(FilteredErrorController):
             return {}
         b_d = plant.world.disturbance.bound()
         return {"ultimate_bound_002": ultimate_bound(
-            self.Kv, self.Lam, self.hidden, float(self.kappa), float(self.Kz), float(self.Zm),
-            float(self.eps_N), b_d, reference_bound(reference, t_final))}
+            self.Kv, self.Lam, self.hidden, float(self.net.kappa), float(self.net.Kz),
+            float(self.net.Zm), float(self.eps_N), b_d, reference_bound(reference, t_final))}

@@ -28,16 +28,16 @@ instantaneous ``contact_force`` and the ``constraint_drift``.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
+from nnfbctl.controllers.nn.lewis_nn import NetGains, tuned_net
 from nnfbctl.errors import (
     require_integer,
     require_nonnegative,
     require_positive,
     require_seed,
 )
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.linalg import mv
 from nnfbctl.networks.inputs import plain_input
-from nnfbctl.networks.sigmoid import random_hidden_weights, sigmoid_layer
-from nnfbctl.networks.tuning import backprop_rates, robustifying_term
+from nnfbctl.networks.sigmoid import random_hidden_weights
 from nnfbctl.pytree import component
 from nnfbctl.registry import factory
 
@@ -57,11 +57,7 @@ class NNForce(FilteredErrorController):
     Kv_joint: float
     force_desired: float
     Kf: float
-    F: float
-    G: float
-    kappa: float
-    Kz: float
-    Zm: float
+    net: NetGains
     V0: jnp.ndarray
 
     needs = SURFACE_OUTPUTS
@@ -83,9 +79,8 @@ class NNForce(FilteredErrorController):
         require_integer("hidden", hidden, 1)
         require_seed("seed", seed)
         V0 = random_hidden_weights(5 * plant.n_joints + 1, hidden, V_init_scale, seed)
-        scalars = (jnp.asarray(v, float) for v in (Kv_joint, force_desired, Kf, F, G, kappa,
-                                                   Kz, Zm))
-        return cls(wall, Lam, *scalars, V0)
+        scalars = (jnp.asarray(v, float) for v in (Kv_joint, force_desired, Kf))
+        return cls(wall, Lam, *scalars, NetGains.create(F, G, kappa, Kz, Zm), V0)
 
     @property
     def hidden(self):
@@ -105,14 +100,9 @@ class NNForce(FilteredErrorController):
         Lr = self.wall.tangent_map(q)[:, 0] * r[0]
         J = self.wall.constraint_jacobian(q)[0]
         force_error = meas.force[0] - self.force_desired
-        x = plain_input(e, edot, ref)
-        layer = sigmoid_layer(V, x)
-        f_hat = tmv(W, layer[0])
-        W_norm, V_norm = jnp.linalg.norm(W), jnp.linalg.norm(V)
-        v = robustifying_term(self.Kz, self.Zm, (W_norm, V_norm), Lr)
-        tau = (f_hat + self.Kv_joint * Lr - J * (self.force_desired - self.Kf * force_error)
-               - v)
-        W_dot, V_dot = backprop_rates(W, V, x, layer, Lr, self.F, self.G, self.kappa)
-        signals = {"W_norm": W_norm, "V_norm": V_norm, "nn_output": f_hat,
+        net = tuned_net(W, V, plain_input(e, edot, ref), Lr, self.net)
+        tau = (net.output + self.Kv_joint * Lr
+               - J * (self.force_desired - self.Kf * force_error) - net.robustifying)
+        signals = {"W_norm": net.W_norm, "V_norm": net.V_norm, "nn_output": net.output,
                    "force_error": force_error}
-        return tau, {"W": W_dot, "V": V_dot}, signals
+        return tau, {"W": net.W_dot, "V": net.V_dot}, signals

@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
-from nnfbctl.controllers.nn.lewis_nn import check_robust_gains
+from nnfbctl.controllers.nn.lewis_nn import NetGains, check_robust_gains
 from nnfbctl.errors import (
     ConfigError,
     require_integer,
@@ -90,11 +90,7 @@ def known_terms_list(known):
 class PartitionedNN(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
-    F: float
-    G: float
-    kappa: float
-    Kz: float
-    Zm: float
+    net: NetGains  # one set of constants for every subnet
     V0: dict  # {term: V(0)} of the subnets that are estimated
     model: object  # the plant's model, for the known terms (an empty tuple when there are none)
     known: tuple = static(())
@@ -128,8 +124,7 @@ class PartitionedNN(FilteredErrorController):
         V0 = {term: jnp.asarray(rng.uniform(-V_init_scale, V_init_scale,
                                             size=(sizes[term], hidden[term])))
               for term in TERMS if term not in known}
-        scalars = (jnp.asarray(v, float) for v in (F, G, kappa, Kz, Zm))
-        return cls(Kv, Lam, *scalars, V0, model, known, nn_input)
+        return cls(Kv, Lam, NetGains.create(F, G, kappa, Kz, Zm), V0, model, known, nn_input)
 
     def initial_state(self):
         n = self.Kv.shape[0]
@@ -146,15 +141,15 @@ class PartitionedNN(FilteredErrorController):
             x = inputs[term]
             layer = sigmoid_layer(net["V"], x)
             f_hat = f_hat + tmv(net["W"], layer[0])
-            W_dot, V_dot = backprop_rates(net["W"], net["V"], x, layer, r, self.F, self.G,
-                                          self.kappa)
+            W_dot, V_dot = backprop_rates(net["W"], net["V"], x, layer, r, self.net.F,
+                                          self.net.G, self.net.kappa)
             rates[term] = {"W": W_dot, "V": V_dot}
             W_norm, V_norm = jnp.linalg.norm(net["W"]), jnp.linalg.norm(net["V"])
             signals[f"W_{term}_norm"], signals[f"V_{term}_norm"] = W_norm, V_norm
             norms += [W_norm, V_norm]
         known = sum((known_term(self.model, term, meas, err) for term in self.known),
                     jnp.zeros_like(r))
-        v = robustifying_term(self.Kz, self.Zm, norms, r)
+        v = robustifying_term(self.net.Kz, self.net.Zm, norms, r)
         tau = f_hat + known + mv(self.Kv, r) - v
         return tau, rates, {**signals, "nn_output": f_hat}
 
