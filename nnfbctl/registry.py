@@ -138,9 +138,19 @@ def known(group):
     return sorted(t for t, f in FACTORIES.items() if f.group == group)
 
 
+MOVED = {
+    "nnfbctl.controllers.nn.reinforcement.DRAL.create": "nnfbctl.controllers.nn.dral.DRAL.create",
+    "nnfbctl.controllers.nn.reinforcement.CriticNN.create":
+        "nnfbctl.controllers.nn.critic_nn.CriticNN.create",
+}
+"""Factories that moved, by their old ``_target_``: the run folders written before still
+reproduce (their ``config.yaml`` names the old place)."""
+
+
 def resolve(target, group):
     """The factory of ``group`` that ``target`` names; :class:`UnknownTarget` otherwise."""
     if isinstance(target, str):
+        target = MOVED.get(target, target)
         _import_named_module(target, COMPONENT_PACKAGES[group])
         entry = FACTORIES.get(target)
         if entry is not None and entry.group == group:

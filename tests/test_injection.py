@@ -49,3 +49,12 @@ def test_an_injected_name_is_not_a_config_key(key):
     cfg = compose(["controller=nn", f"+controller.{key}=1"])
     with pytest.raises(ConfigError, match=rf"^controller\.{key}: no such key; allowed: hidden"):
         build(cfg)
+
+
+def test_a_factory_that_moved_is_found_under_its_old_target():
+    """A run folder written before ``reinforcement.py`` was split names the old place."""
+    new = registry.resolve("nnfbctl.controllers.nn.dral.DRAL.create", "controller")
+    assert registry.resolve("nnfbctl.controllers.nn.reinforcement.DRAL.create",
+                            "controller") is new
+    for old, moved in registry.MOVED.items():
+        assert registry.resolve(old, "controller").target == moved

@@ -1,5 +1,5 @@
 # Adaptive reinforcement learning: action NN tuned by a critic NN's signal R (001)
-_target_: nnfbctl.controllers.nn.reinforcement.CriticNN.create
+_target_: nnfbctl.controllers.nn.critic_nn.CriticNN.create
 hidden: 10                   # sigmoid units of the action net (fixed random hidden layer)
 critic_hidden: 10            # sigmoid units of the critic net (fixed random hidden layer on r)
 Gamma: 50.0                  # action-net learning rate

@@ -1,5 +1,5 @@
 # Direct reinforcement adaptive learning NN: the net sees only R = sgn(r) (002 eqs. 42-43)
-_target_: nnfbctl.controllers.nn.reinforcement.DRAL.create
+_target_: nnfbctl.controllers.nn.dral.DRAL.create
 hidden: 10                   # sigmoid units of the fixed (random, seeded) hidden layer
 F: 50.0                      # learning rate, F = F I
 kappa: 0.1                   # sigma-modification, W' = F sigma R^T - kappa F W
