@@ -65,16 +65,44 @@ def check_sweep_size(overrides, launcher):
                       f"the limit is {allowed}")
 
 
+def check_trial_count(n_trials, launcher):
+    """Refuse an optimizing sweeper's ``n_trials`` above the ``launcher``'s ``max_members``
+    (each trial is a member of the sweep folder)."""
+    limit = getattr(launcher, "max_members", None) or DEFAULT_MAX_MEMBERS
+    if not isinstance(n_trials, int) or isinstance(n_trials, bool) or n_trials < 1:
+        raise ConfigError("hydra.sweeper.n_trials", f"must be an integer >= 1, got {n_trials!r}")
+    if n_trials > limit:
+        raise ConfigError("hydra.sweeper.n_trials", f"{n_trials} trials would be {n_trials} "
+                          f"members; the limit is hydra.launcher.max_members = {limit} (raise "
+                          "it to run this sweep)")
+
+
+def limit_optuna_trials(sweeper):
+    """Check the Optuna sweeper's ``n_trials`` against its launcher once the launcher is set up
+    (before the first trial)."""
+    impl = sweeper.sweeper
+    sweep = impl.sweep
+
+    def sweep_within_limit(arguments):
+        check_trial_count(impl.n_trials, impl.launcher)
+        return sweep(arguments)
+
+    impl.sweep = sweep_within_limit
+
+
 def limit_sweep_size(instantiate_sweeper):
     """Wrap ``Plugins.instantiate_sweeper`` so that a basic sweeper refuses a sweep above its
-    launcher's ``max_members`` before expanding it. (Hydra re-executes the module of
-    ``BasicSweeper`` when it scans for plugins, so the class itself cannot be patched.)"""
+    launcher's ``max_members`` before expanding it, and the Optuna sweeper a number of trials
+    above it. (Hydra re-executes the module of ``BasicSweeper`` when it scans for plugins, so
+    the class itself cannot be patched.)"""
 
     @functools.wraps(instantiate_sweeper)
     def instantiate_limited_sweeper(self, **kwargs):
         from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 
         sweeper = instantiate_sweeper(self, **kwargs)
+        if type(sweeper).__name__ == "OptunaSweeper" and hasattr(sweeper, "sweeper"):
+            limit_optuna_trials(sweeper)
         if isinstance(sweeper, BasicSweeper):
             sweep = sweeper.sweep
 
