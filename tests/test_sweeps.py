@@ -164,16 +164,22 @@ def test_joblib_launcher_completes_two_members(tmp_path):
 
 
 def test_optuna_example_runs_a_handful_of_trials(tmp_path):
-    result, root = sweep(tmp_path, "optuna", "experiment=tune_pd_optuna",
-                         "hydra.sweeper.n_trials=4", "hydra.sweeper.n_jobs=2", "sim.t_final=2")
-    assert result.returncode == 0, result.stderr
-    import yaml
+    """... into a study kept in a sqlite file (Optuna 2.10's storage needs SQLAlchemy < 2)."""
+    import sqlite3
 
+    result, root = sweep(tmp_path, "optuna", "experiment=tune_pd_optuna",
+                         "hydra.sweeper.n_trials=4", "hydra.sweeper.n_jobs=2", "sim.t_final=2",
+                         "hydra.sweeper.storage=sqlite:///study.db",
+                         "hydra.sweeper.study_name=pd")
+    assert result.returncode == 0, result.stderr
     best = yaml.safe_load((root / "optimization_results.yaml").read_text())
     rows = pq.read_table(root / "summary.parquet").to_pylist()
     assert len(rows) == 4
     assert best["best_value"] == pytest.approx(min(r["rms_e_final"] for r in rows))
     assert 5 <= best["best_params"]["gains.Kv"] <= 50
+    with sqlite3.connect(tmp_path / "study.db") as study:
+        values = sorted(v for (v,) in study.execute("select value from trial_values"))
+    assert values == pytest.approx(sorted(r["rms_e_final"] for r in rows), rel=1e-12)
 
 
 def test_tune_reduces_the_objective_where_the_better_gain_is_known(tmp_path):
