@@ -143,6 +143,24 @@ def _missing_dirs(path):
     return missing
 
 
+OUTPUTS = {  # by primary config: what the command is, and the files that mark its folder
+    "config": ("nnfb run", "a run", ("timeseries.parquet", "metrics.json", "recording.rrd")),
+    "design": ("nnfb design", "a design", ("design.json",)),
+}
+
+
+def refuse_other_outputs(folder, config_name):
+    """Refuse a folder that holds the outputs of the other command (a design into a run's
+    folder, or a run into a design's): their files would mix and each reader would see both."""
+    command = OUTPUTS.get(config_name, ("nnfb",))[0]
+    for name, (_, what, files) in OUTPUTS.items():
+        found = [f for f in files if (folder / f).exists()]
+        if name != config_name and found:
+            raise ConfigError("hydra.run.dir", f"{display_path(folder)} holds {what} "
+                              f"({', '.join(found)}); {command} writes into a folder of its "
+                              "own: choose another")
+
+
 class ClaimedFolder:
     """A single run's folder as found before Hydra wrote into it, and locked."""
 
@@ -150,6 +168,7 @@ class ClaimedFolder:
         self.folder = Path(str(config.hydra.run.dir))
         check_folder_text("hydra.run.dir", str(self.folder))
         refuse_links(self.folder, "hydra.run.dir")
+        refuse_other_outputs(self.folder, str(config.hydra.job.config_name))
         sweep = running_sweep_above(self.folder)
         if sweep is not None:
             raise ConfigError("hydra.run.dir", f"{display_path(self.folder)} is inside the "

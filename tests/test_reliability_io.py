@@ -276,3 +276,26 @@ def test_a_sweep_folder_used_again_summarizes_the_new_sweep_only(tmp_path, earli
     shown = nnfb("summary", "multirun/s", cwd=tmp_path)
     assert shown.returncode == 0, shown.stderr
     assert shown.stdout.startswith("sweep: multirun/s  (2 members)")
+
+
+def folder_state(folder):
+    return {p.relative_to(folder): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_a_run_and_a_design_do_not_share_a_folder(tmp_path):
+    """``nnfb design`` into a run's folder, and ``nnfb run`` into a design's, are refused and
+    leave the folder as it was (their files would mix)."""
+    assert nnfb("run", "hydra.run.dir=r", "sim.t_final=0.2", cwd=tmp_path).returncode == 0
+    assert nnfb("design", "hydra.run.dir=d", cwd=tmp_path).returncode == 0
+    before = {name: folder_state(tmp_path / name) for name in ("r", "d")}
+    into_run = nnfb("design", "hydra.run.dir=r", cwd=tmp_path)
+    into_design = nnfb("run", "hydra.run.dir=d", "sim.t_final=0.2", cwd=tmp_path)
+    assert into_run.returncode == into_design.returncode == 2
+    assert into_run.stderr.strip() == (
+        "nnfb: error: hydra.run.dir: r holds a run (timeseries.parquet, metrics.json, "
+        "recording.rrd); nnfb design writes into a folder of its own: choose another")
+    assert into_design.stderr.strip().startswith(
+        "nnfb: error: hydra.run.dir: d holds a design (design.json); nnfb run writes")
+    assert {name: folder_state(tmp_path / name) for name in ("r", "d")} == before
+    again = nnfb("run", "hydra.run.dir=r", "sim.t_final=0.2", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr  # a run into its own folder still replaces it
