@@ -10,6 +10,7 @@ compared. Exit status 0 if identical, 1 if not, 2 if refused.
 """
 
 import argparse
+import contextlib
 import json
 import logging
 import shutil
@@ -129,7 +130,7 @@ def rerun(run, out_dir):
 
 
 def main(argv):
-    from nnfbctl.runs import read_metrics, resolve_run
+    from nnfbctl.runs import resolve_run
 
     parser = argparse.ArgumentParser(prog="nnfb reproduce", description="run a folder's saved "
                                      "config again into a new folder and compare the results")
@@ -142,8 +143,37 @@ def main(argv):
         raise ConfigError("RUN", f"{run} has no saved config (.hydra/config.yaml)")
     check_readable(run)
     out_dir = Path(args.output) if args.output else timestamped_folder()
-    if out_dir.exists() and any(out_dir.iterdir()):
-        raise ConfigError("--output", f"{out_dir} exists and is not empty")
+    with claimed(out_dir):
+        return reproduce(run, out_dir)
+
+
+@contextlib.contextmanager
+def claimed(out_dir):
+    """``out_dir`` locked for this reproduction (two at once would mix their files) and empty;
+    on a refusal or failure the folders it created are removed again."""
+    from nnfbctl.run_folder import LOCK, FolderLock, missing_dirs, refuse_links
+
+    refuse_links(out_dir, "--output")
+    created = missing_dirs(out_dir)
+    lock = FolderLock(out_dir, "--output").acquire()
+    done = False
+    try:
+        if any(p.name != LOCK for p in out_dir.iterdir()):
+            raise ConfigError("--output", f"{out_dir} exists and is not empty")
+        yield
+        done = True
+    finally:
+        lock.release()
+        for folder in [] if done else created:
+            try:
+                folder.rmdir()
+            except OSError:  # not empty: the rest is not only this reproduction's
+                break
+
+
+def reproduce(run, out_dir):
+    from nnfbctl.runs import read_metrics
+
     print(f"reproducing {run}")
     metrics = rerun(run, out_dir)
     differ = compare_metrics(read_metrics(run), metrics)

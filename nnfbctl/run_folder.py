@@ -133,7 +133,7 @@ def install():
     hydra.core.utils._save_config = save_config
 
 
-def _missing_dirs(path):
+def missing_dirs(path):
     """``path`` and those of its parents that do not exist, deepest first."""
     missing = []
     for folder in [path, *path.parents]:
@@ -175,7 +175,7 @@ class ClaimedFolder:
                               f"folder of a running sweep ({display_path(sweep)}); choose "
                               "another folder")
         hydra_dir = self.folder / str(config.hydra.output_subdir or "")
-        self.new_dirs = _missing_dirs(hydra_dir)
+        self.new_dirs = missing_dirs(hydra_dir)
         files = [self.folder / f"{config.hydra.job.name}.log"]
         if config.hydra.output_subdir is not None:
             files += [hydra_dir / name for name in HYDRA_FILES]
@@ -206,7 +206,7 @@ class ClaimedSweepFolder:
 
     def __init__(self, folder, files):
         self.folder = Path(str(folder))
-        self.new_dirs = _missing_dirs(self.folder)
+        self.new_dirs = missing_dirs(self.folder)
         self.files = [self.folder / name for name in files]
         check_folder_text("hydra.sweep.dir", str(self.folder))
         refuse_links(self.folder, "hydra.sweep.dir")

@@ -231,6 +231,30 @@ def test_reproduce_reports_identical_and_the_differences(workspace, tmp_path):
     assert refused.returncode == 2 and "has no saved config" in refused.stderr
     assert not (tmp_path / "fourth").exists()
 
+    broken = tmp_path / "broken"  # a saved config that no longer builds: refused, nothing left
+    shutil.copytree(cwd / run, broken)
+    config = broken / ".hydra" / "config.yaml"
+    config.write_text(config.read_text().replace("t_final: ", "t_final: -", 1))
+    refused = nnfb("reproduce", str(broken), "-o", str(tmp_path / "new" / "sixth"), cwd=cwd)
+    assert refused.returncode == 2 and "sim.t_final: must be > 0" in refused.stderr
+    assert not (tmp_path / "new").exists()
+
+
+def test_reproduce_refuses_a_folder_another_nnfb_is_writing(workspace, tmp_path):
+    """Two reproductions (or a run) into one ``-o`` folder would mix their files."""
+    from nnfbctl.run_folder import FolderLock
+
+    cwd, run = workspace["cwd"], workspace["run"]
+    held = FolderLock(tmp_path / "busy", "hydra.run.dir").acquire()
+    try:
+        busy = nnfb("reproduce", str(run), "-o", str(tmp_path / "busy"), cwd=cwd)
+    finally:
+        held.release()
+    assert busy.returncode == 2, busy.stdout + busy.stderr
+    assert busy.stderr.strip() == (f"nnfb: error: --output: {tmp_path / 'busy'} is in use by "
+                                   f"another nnfb run (pid {os.getpid()})")
+    assert list((tmp_path / "busy").iterdir()) == []
+
 
 def test_list_verbose_shows_whole_descriptions():
     text = " ".join(line.lstrip("#").strip() for line in
