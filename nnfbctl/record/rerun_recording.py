@@ -147,7 +147,9 @@ def drawing_series(plant, q, others):
 def _send_arm(rr, send_columns, traj, plant):
     others = {name: traj[name] for name in plant.drawing_outputs}
     points = np.asarray(drawing_series(plant, traj[plant.position_output], others))
-    send_columns("/arm/links", rr.LineStrips2D.columns(strips=list(points)))
+    # the (samples, points, 2) array as one batch of strips: a list of arrays would be
+    # converted strip by strip (a 200,000-sample run: 7 s and 270 MB against 0.1 s)
+    send_columns("/arm/links", rr.LineStrips2D.columns(strips=points))
     flat = points.reshape(-1, 2)
     send_columns("/arm/joints", rr.Points2D.columns(positions=flat).partition(
         [points.shape[1]] * points.shape[0]))
