@@ -248,6 +248,24 @@ def measured(cmd, cwd):
     return seconds, peak
 
 
+def bench_long_log(t_final=200.0):
+    """``nnfb run record.every=1 sim.t_final=T`` (every integrator step logged; W1's 200,001
+    samples for 200 s): peak memory of the process against the in-memory size of the log it
+    writes (``signals_per_sample x samples x 8`` bytes), and against a 1-s run of the same
+    command (the fixed part: interpreter, JAX, the executable)."""
+    exe = str(Path(sys.executable).with_name("nnfb"))
+    with tempfile.TemporaryDirectory() as tmp:
+        _, fixed = measured([exe, "run", "record.every=1", "sim.t_final=1",
+                             "hydra.run.dir=short"], tmp)
+        seconds, peak = measured([exe, "run", "record.every=1", f"sim.t_final={t_final:g}",
+                                  "hydra.run.dir=long"], tmp)
+        import pyarrow.parquet as pq
+
+        meta = pq.read_metadata(Path(tmp) / "long" / "timeseries.parquet")
+        log_mb = meta.num_rows * meta.num_columns * 8 / 2**20
+    return {"seconds": seconds, "peak": peak, "fixed": fixed, "log_mb": log_mb}
+
+
 def kv_sweep(members):
     """The override sweeping Kv over ``members`` values 5 + i 45 / members (the stop half a step
     short of 50, which a float range would otherwise reach)."""
@@ -301,6 +319,13 @@ def main(argv=None):
     if not args.only_w3:
         bench_compile(w1, w3, cold)
     if not args.only_w3:
+        long_log = bench_long_log()
+        print("Memory: nnfb run record.every=1 sim.t_final=200 (W1, every step logged)")
+        line("wall time", long_log["seconds"])
+        line("log in memory", long_log["log_mb"], unit="MB")
+        line("peak memory", long_log["peak"], unit="MB",
+             note=f"({(long_log['peak'] - long_log['fixed']) / long_log['log_mb']:.1f}x the log "
+                  f"over a 1-s run's {long_log['fixed']:.0f} MB)")
         print("Designs: nnfb design, default settings, in process")
         line("hji on rtac (001 Algorithm 1), one design", bench_design("hji", "rtac"))
         line("pi_constrained on constrained_linear, one design",
