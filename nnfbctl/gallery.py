@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from nnfbctl import claims
-from nnfbctl.record.figures import SI_UNITS, pyplot, save
+from nnfbctl.plants.mechanical import ARM_UNITS
+from nnfbctl.record.figures import pyplot, save
 
 DPI = 100
 TRUE_MASSES = {"m1_hat": 0.8, "m2_hat": 2.3}
@@ -42,7 +43,7 @@ def _abs_error_panels(axes, runs):
         for k, (label, traj) in enumerate(runs.items()):
             ax.semilogy(traj.t, np.maximum(np.abs(traj["e"][:, i]), 1e-16), lw=1,
                         color=f"C{k}", label=label)
-        ax.set_ylabel(f"|e{i + 1}| [{SI_UNITS['position']}]")
+        ax.set_ylabel(f"|e{i + 1}| [{ARM_UNITS['q']}]")
 
 
 def _estimates(ax, traj, names=("m1_hat", "m2_hat"), truth=TRUE_MASSES, unit="kg"):
@@ -145,7 +146,7 @@ def adaptive_masses():
     for i in range(2):
         axes[0, 0].semilogy(traj.t, np.maximum(np.abs(traj["e"][:, i]), 1e-16), lw=1,
                             label=f"|e{i + 1}|")
-    axes[0, 0].set_ylabel(f"|e| [{SI_UNITS['position']}]")
+    axes[0, 0].set_ylabel(f"|e| [{ARM_UNITS['q']}]")
     axes[0, 0].axhline(1e-6, color="C3", ls="--", label="1e-6")
     _estimates(axes[1, 0], traj)
     axes[1, 0].axvline(10, color="0.5", ls=":", label="t = 10 s")
@@ -168,7 +169,7 @@ def adaptive_no_pe():
     axes[0, 0].semilogy(no_pe.t, np.maximum(np.linalg.norm(no_pe["e"], axis=1), 1e-16),
                         label="||e||, set-point")
     axes[0, 0].axhline(1e-6, color="C3", ls="--", label="1e-6")
-    axes[0, 0].set_ylabel(f"||e|| [{SI_UNITS['position']}]")
+    axes[0, 0].set_ylabel(f"||e|| [{ARM_UNITS['q']}]")
     _estimates(axes[1, 0], no_pe)
     axes[2, 0].plot(no_pe.t, no_pe["pe_level"], label="set-point (adaptive_no_pe)")
     axes[2, 0].plot(pe.t, pe["pe_level"], label="qd = sin t (adaptive_masses)")
@@ -192,7 +193,7 @@ def ct_approx_bounded():
         ax.axhspan(-0.02, 0.02, color="C2", alpha=0.12, label="|e| < 0.02")
         ax.axvline(1.0, color="0.5", ls=":")
         ax.set_ylim(-0.04, 0.04)
-        ax.set_ylabel(f"e{i + 1} [{SI_UNITS['position']}]")
+        ax.set_ylabel(f"e{i + 1} [{ARM_UNITS['q']}]")
         _legend(ax)
     axes[-1, 0].set_xlabel("t [s]")
     return fig
@@ -210,7 +211,7 @@ def adaptive_ct_craig():
                         "first), estimates in the box")
     axes[0, 0].semilogy(t, np.maximum(np.abs(e).max(axis=1), 1e-16), lw=0.8, label="max_i |e_i|")
     axes[0, 0].hlines(peaks, starts, starts + 5, color="C3", lw=2, label="window max")
-    axes[0, 0].set_ylabel(f"|e| [{SI_UNITS['position']}]")
+    axes[0, 0].set_ylabel(f"|e| [{ARM_UNITS['q']}]")
     _estimates(axes[1, 0], traj)
     axes[1, 0].axhline(0.1, color="k", lw=0.8, ls="--", label="box lower bound 0.1")
     axes[2, 0].semilogy(t, traj["lyapunov"], label="V")
@@ -227,7 +228,7 @@ def robust_band():
     fig, axes = _figure(2, title="robust_band, linear_robust (000 Fig. 3.4.6): r stays in a "
                         "band of size eps\nclaim: after 2 s, ||r|| <= 2 eps and RMS ||r|| >= "
                         "eps / 10")
-    for ax, (name, unit) in zip(axes[:, 0], (("robust_band", SI_UNITS["velocity"]),
+    for ax, (name, unit) in zip(axes[:, 0], (("robust_band", ARM_UNITS["qdot"]),
                                              ("linear_robust", "a.u."))):
         setup, traj = claims.experiment(name)
         eps = float(setup.controller.eps)
@@ -295,7 +296,7 @@ def adaptive_robust_friction():
         ax.semilogy(traj.t, np.linalg.norm(traj["r"], axis=1), lw=0.9, label=name)
     ax.axhline(2 * eps, color="C3", ls="--", label="2 eps")
     ax.axvline(10, color="0.5", ls=":")
-    ax.set_ylabel(f"||r|| [{SI_UNITS['velocity']}]")
+    ax.set_ylabel(f"||r|| [{ARM_UNITS['qdot']}]")
     ax.set_xlabel("t [s]")
     _legend(ax)
     return fig
@@ -324,11 +325,11 @@ def tune_pd_optuna():
     ax.plot(best["best_params"]["gains.Kv"], best["best_params"]["gains.Lam"], "r*", ms=14,
             label="best")
     ax.set(xlabel="Kv", ylabel="Lam")
-    fig.colorbar(points, ax=ax, label=f"RMS e, final 5 s [{SI_UNITS['position']}]")
+    fig.colorbar(points, ax=ax, label=f"RMS e, final 5 s [{ARM_UNITS['q']}]")
     ax.legend(fontsize=8)
     order.semilogy(trials.index, trials["rms_e_final"], "o-", label="trial")
     order.semilogy(trials.index, trials["rms_e_final"].cummin(), "r-", label="best so far")
-    order.set(xlabel="trial", ylabel=f"RMS e, final 5 s [{SI_UNITS['position']}]")
+    order.set(xlabel="trial", ylabel=f"RMS e, final 5 s [{ARM_UNITS['q']}]")
     order.yaxis.set_label_position("right")
     order.yaxis.tick_right()
     order.xaxis.get_major_locator().set_params(integer=True)
@@ -356,7 +357,7 @@ def _actuator_compensation(experiment, compensator, title, joint, window):
     shown = (pd.t >= window[0]) & (pd.t <= window[1])
     for name, label in (("actuator_in", "PD command"), ("actuator_out", "applied")):
         axes[0, 0].plot(pd.t[shown], pd[name][shown, joint], lw=1, label=label)
-    axes[0, 0].set_ylabel(f"joint {joint + 1} [{SI_UNITS['input']}]")
+    axes[0, 0].set_ylabel(f"joint {joint + 1} [{ARM_UNITS['tau']}]")
     _abs_error_panels(axes[1:, 0], runs)
     for ax in axes[1:, 0]:
         ax.axvspan(15, 20, color="0.85", label="final window")
@@ -413,7 +414,7 @@ def nn_family():
                          color=f"C{k}", label=name)
         final[name] = np.sqrt(np.mean(e[traj.t >= 15.0] ** 2, axis=0))
     history.axvspan(15, 20, color="0.85")
-    history.set(xlabel="t [s]", ylabel=f"||e|| [{SI_UNITS['position']}]")
+    history.set(xlabel="t [s]", ylabel=f"||e|| [{ARM_UNITS['q']}]")
     history.legend(fontsize=7, ncol=3)
     x = np.arange(len(final))
     for i in range(2):
@@ -421,7 +422,7 @@ def nn_family():
                  color=f"C{i}", alpha=0.8)
     bars.set_yscale("log")
     bars.set_xticks(x, list(final), rotation=40, ha="right", fontsize=8)
-    bars.set(ylabel=f"RMS e, final 5 s [{SI_UNITS['position']}]")
+    bars.set(ylabel=f"RMS e, final 5 s [{ARM_UNITS['q']}]")
     bars.yaxis.set_label_position("right")
     bars.yaxis.tick_right()
     bars.legend(fontsize=8)
@@ -484,9 +485,9 @@ def flexlink_vibration():
                             color=f"C{k}", label=name)
         axes[2, 0].semilogy(traj.t, np.maximum(np.abs(traj["e"][:, 0]), 1e-7), lw=0.8,
                             color=f"C{k}", label=name)
-    axes[0, 0].set_ylabel(f"tip deflection [{SI_UNITS['length']}]")
+    axes[0, 0].set_ylabel(f"tip deflection [{ARM_UNITS['length']}]")
     axes[1, 0].set_ylabel("qf^T Kff qf / 2 [J]")
-    axes[2, 0].set_ylabel(f"|e| [{SI_UNITS['position']}]")
+    axes[2, 0].set_ylabel(f"|e| [{ARM_UNITS['q']}]")
     axes[2, 0].axvline(t_end - 5.0, color="0.5", ls=":")
     for ax in axes[:, 0]:
         _legend(ax)

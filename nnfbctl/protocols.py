@@ -38,6 +38,8 @@ CAPABILITIES = {
 }
 """What a plant may offer beyond the protocol, and what each name promises."""
 
+ARBITRARY = "a.u."  # the unit of a signal whose source gives none (a population, a neural state)
+
 
 def missing_capabilities(plant, required):
     """The capabilities in ``required`` that ``plant`` does not offer, in a stable order."""
@@ -102,6 +104,17 @@ class Plant(ABC):
     def measured_outputs(self) -> tuple[str, ...]:
         """The outputs the controller sees (``world.measured``)."""
         return self.world.measured_outputs(self.outputs)
+
+    @property
+    def units(self) -> dict[str, str]:
+        """The unit of each logged output and of the input, by name (``{"q": "rad", "tau":
+        "N·m"}``); a name left out is in arbitrary units (:data:`ARBITRARY`)."""
+        return {}
+
+    @property
+    def drawing_unit(self) -> str:
+        """The unit of the coordinates :meth:`drawing` returns."""
+        return ARBITRARY
 
     @property
     def without_actuator(self) -> "Plant":

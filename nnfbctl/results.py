@@ -50,6 +50,7 @@ def load_run(run):
     ``timeseries.parquet``). ``attrs``: ``config`` (the resolved config as a dict), ``metrics``
     (``metrics.json``), ``status``, ``overrides`` (as given on the command line), ``versions``,
     ``roles`` (each signal's role: output, reference, tracking, input, controller, diagnostic),
+    ``units`` (each column's unit, ``{}`` for a run written before units were recorded),
     ``folder``."""
     from nnfbctl.record.read import UnreadableFile, json_field, read_parquet
 
@@ -76,6 +77,7 @@ def load_run(run):
         overrides=read_override_list(run),
         versions=json_field(path, meta.get(b"nnfb.versions"), {}),
         roles=json_field(path, meta.get(b"nnfb.roles"), {}),
+        units=json_field(path, meta.get(b"nnfb.units"), {}),
         folder=str(run),
     )
     return frame

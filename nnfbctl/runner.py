@@ -55,9 +55,10 @@ def write_outputs(out_dir, traj, setup, config_yaml, choices):
     with _run_files(out_dir) as files:
         if "parquet" in sinks:
             from nnfbctl.record.parquet import write_timeseries
+            from nnfbctl.record.units import column_units
 
             write_timeseries(out_dir / SINK_FILES["parquet"], traj, config_yaml, versions(),
-                             files)
+                             column_units(setup.plant, traj), files)
         if "rerun" in sinks and traj.n_samples:
             from nnfbctl.record.rerun_recording import write_recording
 

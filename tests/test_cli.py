@@ -76,6 +76,12 @@ def test_recording_reads_back_with_entities_and_counts(single_run):
         assert rows.get(entity) == 201, (entity, rows)
     reader = RrdReader(str(run / "recording.rrd"))
     assert reader.blueprints(), "no default blueprint"
+    names = {chunk.entity_path: chunk.to_record_batch().column("SeriesLines:names")[0].as_py()
+             for chunk in RrdReader(str(run / "recording.rrd")).stream()
+             if chunk.is_static and "SeriesLines:names" in chunk.to_record_batch().schema.names}
+    assert names["/joint_1/actual"] == ["q_1 [rad]"] and names["/error/r"] == [
+        "r_1 [rad/s]", "r_2 [rad/s]"]
+    assert names["/input/tau"] == ["tau_1 [N·m]", "tau_2 [N·m]"]
 
 
 def test_multirun_makes_one_folder_per_member(tmp_path):

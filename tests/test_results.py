@@ -128,6 +128,42 @@ def test_summary_refuses_bad_arguments_before_printing(folders, args, message, m
     assert out == "" and err.count("\n") == 1 and message in err, err
 
 
+def test_units_are_in_the_parquet_fields_and_the_frame(folders):
+    """Each column's unit as its plant declares it (and derived: ``e`` in the tracked output's
+    unit, ``r`` in that per second), in the field's metadata and in ``attrs["units"]``."""
+    _, run, _ = folders
+    schema = pq.read_schema(run / "timeseries.parquet")
+    fields = {name: schema.field(name).metadata[b"unit"].decode() for name in schema.names}
+    expected = {"t": "s", "q_1": "rad", "qdot_2": "rad/s", "qd_1": "rad", "e_2": "rad",
+                "r_1": "rad/s", "tau_1": "N·m", "W_norm": "a.u."}
+    assert {name: fields[name] for name in expected} == expected
+    assert nnfbctl.load_run(run).attrs["units"] == fields
+
+
+@pytest.mark.parametrize("overrides, expected", [
+    (["plant=rled", "controller=nn_backstepping"], {"i": "A", "u_e": "V", "q": "rad"}),
+    (["plant=flexlink", "controller=pd"], {"tip_deflection": "m", "mode": "m", "q": "rad"}),
+    (["plant=twolink_surface", "controller=nn_force"], {"y": "m", "force": "N", "e": "m",
+                                                        "r": "m/s", "joint_q": "rad"}),
+    (["plant=twolink", "controller=pd", "actuator=deadzone"], {"actuator_in": "N·m",
+                                                              "actuator_out": "N·m"}),
+    (["plant=volterra", "controller=none"], {"x": "a.u.", "u": "a.u."}),
+    (["plant=lagrange1", "controller=pd"], {"q": "a.u.", "e": "a.u.", "r": "a.u./s"}),
+])
+def test_each_plant_declares_the_units_of_its_signals(overrides, expected):
+    from nnfbctl.config.build import build
+    from nnfbctl.config.compose import compose
+    from nnfbctl.engine import closed_loop
+    from nnfbctl.engine.simulate import sample_shapes
+    from nnfbctl.record.units import signal_units
+
+    setup = build(compose(overrides))
+    _, roles = closed_loop.flatten(sample_shapes((setup.plant, setup.controller,
+                                                  setup.reference), setup.sampling))
+    units = signal_units(setup.plant, roles)
+    assert {name: units[name] for name in expected} == expected
+
+
 def test_run_figure_names_the_run_with_units_and_legends_outside(folders):
     _, run, _ = folders
     fig = figures.run_figure(nnfbctl.load_run(run))

@@ -8,7 +8,7 @@ from functools import cache
 from typing import NamedTuple
 
 from nnfbctl.actuators.stateful import StatefulActuator
-from nnfbctl.protocols import Plant
+from nnfbctl.protocols import ARBITRARY, Plant
 from nnfbctl.pytree import component, replace
 
 MEASURED_OUTPUT = "actuator_out"
@@ -52,6 +52,15 @@ class ActuatedPlant(Plant):
     @property
     def without_actuator(self):
         return self.plant.without_actuator
+
+    @property
+    def units(self):
+        """The plant's; the actuator's command and output are in the input's unit."""
+        units = self.plant.units
+        unit = units.get(self.plant.input_name, ARBITRARY)
+        return {**units, "actuator_in": unit, MEASURED_OUTPUT: unit}
+
+    drawing_unit = property(lambda self: self.plant.drawing_unit)
 
     input_name = property(lambda self: self.plant.input_name)
     position_output = property(lambda self: self.plant.position_output)

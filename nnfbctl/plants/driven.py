@@ -43,6 +43,15 @@ def positive_per_joint(key, value, n):
 
 class DrivenArm(Plant):
     measurement: ClassVar[type]
+    drive_units: ClassVar[dict[str, str]] = {}  # of the drive's outputs and of the input
+
+    @property
+    def units(self):
+        return {**self.arm.units, **self.drive_units}
+
+    @property
+    def drawing_unit(self):
+        return self.arm.drawing_unit
 
     @property
     def outputs(self):

@@ -44,6 +44,8 @@ class FlexibleJointArm(DrivenArm):
     """State ``x = [q, qdot, theta, thetadot]``, input ``tau`` (at the motors), outputs ``q``,
     ``qdot``, ``motor_angle``, ``motor_velocity``."""
 
+    drive_units = {"motor_angle": "rad", "motor_velocity": "rad/s"}
+
     arm: MechanicalPlant
     K: jnp.ndarray
     J: jnp.ndarray

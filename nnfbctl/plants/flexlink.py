@@ -212,6 +212,9 @@ class FlexLinkPlant(Plant):
     capabilities = frozenset({"rigid_body_model", "acceleration"})
     n_joints = 1
     n_inputs = 1
+    units = {"q": "rad", "qdot": "rad/s", "mode": "m", "mode_rate": "m/s", "tau": "N·m",
+             "tip_deflection": "m", "deflection_energy": "J"}
+    drawing_unit = "m"
 
     @property
     def modes(self):

@@ -15,7 +15,7 @@ import jax.numpy as jnp
 from nnfbctl.errors import ConfigError, per_entry
 from nnfbctl.linalg import mv
 from nnfbctl.plants.world import World
-from nnfbctl.protocols import Plant
+from nnfbctl.protocols import ARBITRARY, Plant
 from nnfbctl.pytree import component, leaf, replace
 from nnfbctl.types import Measurement
 
@@ -56,6 +56,7 @@ class RigidBodyModel(ABC):
     payload_parameter = None
     mass_parameters = ()
     revolute_joints = ()
+    units = {}  # of q, qdot, tau and the drawing's "length" (arbitrary where left out)
 
     @property
     @abstractmethod
@@ -114,6 +115,10 @@ class RigidBodyModel(ABC):
         return replace(self, **{name: leaf(v) for name, v in zip(names, values)})
 
 
+ARM_UNITS = {"q": "rad", "qdot": "rad/s", "tau": "N·m", "length": "m"}
+"""The SI units of an arm of revolute joints (angles in rad, torques in N·m, lengths in m)."""
+
+
 class UnitInertiaModel(RigidBodyModel):
     """A one-DOF model ``yddot + F(ydot) + G(y) = u`` (``M = 1``, ``Vm = 0``) whose parameters
     ``PARAMETERS`` enter linearly; the unit-inertia term ``zeta1`` is the known part of ``f``."""
@@ -148,6 +153,14 @@ class MechanicalPlant(Plant):
     world: World
 
     capabilities = frozenset({"rigid_body_model", "acceleration"})
+
+    @property
+    def units(self):
+        return {k: v for k, v in self.model.units.items() if k != "length"}
+
+    @property
+    def drawing_unit(self):
+        return self.model.units.get("length", ARBITRARY)
 
     @classmethod
     def create(cls, model, q0=0.0, qdot0=0.0):

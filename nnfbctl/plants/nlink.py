@@ -38,6 +38,7 @@ import numpy as np
 from nnfbctl.errors import ConfigError, require_integer, require_nonnegative, require_positive
 from nnfbctl.linalg import mv, spd_solve
 from nnfbctl.plants.mechanical import (
+    ARM_UNITS,
     MechanicalPlant,
     RigidBodyModel,
     joint_vector,
@@ -60,6 +61,8 @@ def to_joints(x, axis=0):
 @component
 class NLinkModel(RigidBodyModel):
     """Rigid-body terms of the n-link arm for one set of parameters (true or estimated)."""
+
+    units = ARM_UNITS
 
     masses: jnp.ndarray
     lengths: jnp.ndarray

@@ -50,6 +50,7 @@ class ElectricArm(DrivenArm):
 
     measurement = ElectricMeasurement
     input_name = "u_e"
+    drive_units = {"i": "A", "u_e": "V"}
 
     @property
     def state_names(self):

@@ -12,7 +12,7 @@ Angles are measured from the horizontal, so gravity acts through ``cos``.
 import jax.numpy as jnp
 
 from nnfbctl.errors import require_nonnegative, require_positive
-from nnfbctl.plants.mechanical import MechanicalPlant, RigidBodyModel, joint_values
+from nnfbctl.plants.mechanical import ARM_UNITS, MechanicalPlant, RigidBodyModel, joint_values
 from nnfbctl.pytree import component, leaf, static
 from nnfbctl.registry import factory
 
@@ -23,6 +23,8 @@ FRICTION = ("fv1", "fv2", "fc1", "fc2")
 @component
 class TwoLinkModel(RigidBodyModel):
     """Rigid-body terms of the two-link arm for one set of parameters (true or estimated)."""
+
+    units = ARM_UNITS
 
     m1: jnp.ndarray
     m2: jnp.ndarray

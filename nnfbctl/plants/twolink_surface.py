@@ -118,6 +118,9 @@ class SurfaceArm(Plant):
     outputs = ("y", "ydot", "joint_q", "joint_qdot", "force")
     position_output = "y"
     capabilities = frozenset({"contact_surface"})
+    units = {"y": "m", "ydot": "m/s", "joint_q": "rad", "joint_qdot": "rad/s", "force": "N",
+             "tau": "N·m"}
+    drawing_unit = "m"
 
     @factory("plant")
     @classmethod

@@ -16,14 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from nnfbctl.errors import ConfigError
+from nnfbctl.protocols import ARBITRARY
 from nnfbctl.record.atomic import atomic_path
 from nnfbctl.record.read import split_override
 
-SI_UNITS = {"position": "rad", "velocity": "rad/s", "input": "N·m", "length": "m"}
-GENERIC_UNITS = {"position": "a.u.", "velocity": "a.u./s", "input": "a.u.", "length": "a.u."}
-# plants (config choices) whose joints are revolute, in SI
-UNITS = {"twolink": SI_UNITS, "nlink": SI_UNITS, "flexjoint": SI_UNITS, "flexlink": SI_UNITS,
-         "rled": {**SI_UNITS, "input": "V"}}
 OVERLAY_LIMIT = 20
 ANIMATION_SUFFIXES = (".gif", ".mp4")
 MAX_FRAMES = 6000  # 5 minutes at 20 frames per second
@@ -67,9 +63,10 @@ def input_name(frame):
     return name, "τ" if name == "tau" else name
 
 
-def units(plant):
-    """Axis units for a plant choice: SI for the arms, generic units for the others."""
-    return UNITS.get(plant, GENERIC_UNITS)
+def unit_of(frame, column):
+    """The unit of ``column`` as the run recorded it (:mod:`nnfbctl.record.units`); arbitrary
+    for a run written before units were recorded."""
+    return frame.attrs.get("units", {}).get(column, ARBITRARY)
 
 
 def signal_groups(frame):
@@ -139,7 +136,6 @@ def run_figure(frame):
     outputs and the input of an open-loop one, then the learning signals and diagnostics."""
     plt = pyplot()
     t = frame.index.to_numpy()
-    unit = units(plant_choice(frame))
     u, symbol = input_name(frame)
     learning, diagnostics = signal_groups(frame)
     tracked = tracked_output(frame)
@@ -155,18 +151,19 @@ def run_figure(frame):
             line, = axes[0].plot(t, actual, label=f"{tracked}{i + 1}")
             axes[0].plot(t, frame[column], "--", color=line.get_color(), label=f"qd{i + 1}")
             axes[1].plot(t, frame[column.replace("qd", "e", 1)], label=f"e{i + 1}")
-        axes[0].set_ylabel(f"{tracked}, qd [{unit['position']}]")
+        position = unit_of(frame, (joint_columns(frame, "qd") or ["qd"])[0])
+        axes[0].set_ylabel(f"{tracked}, qd [{position}]")
         axes[0].set_title("desired (dashed) and actual positions", fontsize=9)
-        axes[1].set_ylabel(f"e = qd − {tracked} [{unit['position']}]")
+        axes[1].set_ylabel(f"e = qd − {tracked} [{position}]")
     else:
         for ax, name in zip(axes, outputs):
             for column in columns_of(frame, name):
                 ax.plot(t, frame[column], label=column)
-            ax.set_ylabel(name)
+            ax.set_ylabel(f"{name} [{unit_of(frame, columns_of(frame, name)[0])}]")
         axes[0].set_title("outputs (open loop)", fontsize=9)
     for i, column in enumerate(columns_of(frame, u)):
         axes[first - 1].plot(t, frame[column], label=f"{symbol}{i + 1}")
-    axes[first - 1].set_ylabel(f"{symbol} [{unit['input']}]")
+    axes[first - 1].set_ylabel(f"{symbol} [{unit_of(frame, columns_of(frame, u)[0])}]")
     if learning:
         truth = frame.attrs.get("config", {}).get("plant", {})
         for name in learning:
@@ -234,12 +231,11 @@ def run_labels(frames):
 def overlay_panels(frames):
     """``(column, y label)`` of each overlay panel: errors and torques per joint, then the
     weight norms and estimates the runs have."""
-    unit = units(plant_choice(frames[0]))
     errors = max((columns_of(f, "e") for f in frames), key=len)
-    panels = [(c, f"e{i + 1} [{unit['position']}]") for i, c in enumerate(errors)]
+    panels = [(c, f"e{i + 1} [{unit_of(frames[0], c)}]") for i, c in enumerate(errors)]
     u, symbol = input_name(frames[0])
     inputs = max((columns_of(f, u) for f in frames), key=len)
-    panels += [(c, f"{symbol}{i + 1} [{unit['input']}]") for i, c in enumerate(inputs)]
+    panels += [(c, f"{symbol}{i + 1} [{unit_of(frames[0], c)}]") for i, c in enumerate(inputs)]
     for frame in frames:
         for name in signal_groups(frame)[0]:
             if name.endswith(("_norm", "_hat")) and name not in {p[0] for p in panels}:
@@ -358,6 +354,11 @@ def check_animation_output(out):
 def arm_points(frame):
     """``(actual, desired)`` link points, each (samples, links + 1, 2), from the plant rebuilt
     from the run's config; refused for plants without a drawing."""
+    return arm_drawing(frame)[:2]
+
+
+def arm_drawing(frame):
+    """:func:`arm_points` and the unit of their coordinates (the plant's ``drawing_unit``)."""
     import jax
 
     from nnfbctl.registry import build_component
@@ -370,7 +371,7 @@ def arm_points(frame):
     qd = frame[joint_columns(frame, "qd")].to_numpy()
     others = {name: frame[joint_columns(frame, name)].to_numpy() for name in plant.drawing_outputs}
     actual = jax.vmap(lambda q, kw: plant.drawing(q, **kw))(q, others)
-    return np.asarray(actual), np.asarray(jax.vmap(plant.drawing)(qd))
+    return np.asarray(actual), np.asarray(jax.vmap(plant.drawing)(qd)), plant.drawing_unit
 
 
 def _freeze_background(fig, dpi, moving):
@@ -400,7 +401,7 @@ def animate(frame, out, fps=20, speed=1.0, dpi=80):
     from matplotlib import animation
 
     out = check_animation_output(out)
-    actual, desired = arm_points(frame)
+    actual, desired, unit = arm_drawing(frame)
     t = frame.index.to_numpy()
     shown = animation_frames(t, fps, speed)
     plt = pyplot()
@@ -408,7 +409,6 @@ def animate(frame, out, fps=20, speed=1.0, dpi=80):
     reach = 1.1 * max(np.abs(actual).max(), np.abs(desired).max(), 1e-9)
     ax.set(xlim=(-reach, reach), ylim=(-reach, reach), aspect="equal")
     ax.grid(True, alpha=0.3)
-    unit = units(plant_choice(frame))["length"]
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
     ax.set_title(f"{frame.attrs.get('folder', '')}\n{controller_choice(frame)}", fontsize=8)

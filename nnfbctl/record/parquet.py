@@ -1,6 +1,7 @@
 """``timeseries.parquet``: one row per logged sample, the resolved config, package versions, status
 and each signal's role (``nnfb.roles``: output, reference, tracking, input, controller,
-diagnostic) in the schema metadata."""
+diagnostic) in the schema metadata; each column's unit in its field's metadata (``unit``) and
+all of them in ``nnfb.units`` (:mod:`nnfbctl.record.units`)."""
 
 import json
 
@@ -25,13 +26,19 @@ def write_table(path, table, files=None):
         pq.write_table(table, tmp)
 
 
-def write_timeseries(path, traj, config_yaml, versions, files=None):
-    table = pa.table(traj.columns())
+def write_timeseries(path, traj, config_yaml, versions, units, files=None):
+    """``units``: ``{column: unit}`` of every column."""
+    columns = traj.columns()
+    schema = pa.schema([pa.field(name, pa.from_numpy_dtype(value.dtype),
+                                 metadata={"unit": units[name]})
+                        for name, value in columns.items()])
+    table = pa.table(columns, schema=schema)
     metadata = {
         b"nnfb.config": config_yaml.encode(),
         b"nnfb.versions": json.dumps(versions).encode(),
         b"nnfb.status": traj.status.encode(),
         b"nnfb.roles": json.dumps(traj.roles).encode(),
+        b"nnfb.units": json.dumps(units, ensure_ascii=False).encode(),
     }
     table = table.replace_schema_metadata({**(table.schema.metadata or {}), **metadata})
     write_table(path, table, files)

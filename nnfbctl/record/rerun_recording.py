@@ -23,6 +23,7 @@ import jax
 import numpy as np
 
 from nnfbctl.record.atomic import atomic_path
+from nnfbctl.record.units import signal_units
 
 TIMELINE = "time"
 
@@ -76,6 +77,7 @@ def _send(rec, rr, traj, plant, config_yaml):
 
     rows = Counter()
     times = [rr.TimeColumn(TIMELINE, duration=traj.t)]
+    units = signal_units(plant, traj.roles)
 
     def log_static(entity, archetype):
         rec.log(entity, archetype, static=True)
@@ -85,15 +87,16 @@ def _send(rec, rr, traj, plant, config_yaml):
         rec.send_columns(entity, indexes=times, columns=columns)
         rows[entity] += traj.n_samples
 
-    def send(entity, values, names):
+    def send(entity, values, names, signal):
+        """The series ``names`` of ``signal``, named with its unit."""
         values = _as_2d(np.asarray(values, float))
-        log_static(entity, rr.SeriesLines(names=names))
+        log_static(entity, rr.SeriesLines(names=[f"{name} [{units[signal]}]" for name in names]))
         send_columns(entity, rr.Scalars.columns(scalars=values))
 
     def send_named(entity, name):
         values = _as_2d(traj[name])
         k = values.shape[1]
-        send(entity, values, [name] if k == 1 else [f"{name}_{i + 1}" for i in range(k)])
+        send(entity, values, [name] if k == 1 else [f"{name}_{i + 1}" for i in range(k)], name)
 
     position, desired = plant.position_output, traj.by_role("reference")
     views = []
@@ -101,8 +104,10 @@ def _send(rec, rr, traj, plant, config_yaml):
         (desired,) = desired
         n = traj[position].shape[1]
         for i in range(n):
-            send(f"/joint_{i + 1}/actual", traj[position][:, i], [f"{position}_{i + 1}"])
-            send(f"/joint_{i + 1}/desired", traj[desired][:, i], [f"{desired}_{i + 1}"])
+            send(f"/joint_{i + 1}/actual", traj[position][:, i], [f"{position}_{i + 1}"],
+                 position)
+            send(f"/joint_{i + 1}/desired", traj[desired][:, i], [f"{desired}_{i + 1}"],
+                 desired)
         views = [rrb.TimeSeriesView(origin=f"/joint_{i + 1}",
                                     name=f"joint {i + 1}: {position} vs {desired}")
                  for i in range(n)]
