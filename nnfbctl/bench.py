@@ -22,7 +22,11 @@ launcher's default), first (compiling) and warm. ``--only-w3`` runs W3 alone.
 Compile: the compile seconds of W1 and W3 (above) beside those of ``anfis`` on the two-link arm
 (10 s) and of the gradient of W1's final RMS error with respect to Kv through a 2-second run (its
 compilation alone); the cold ``nnfb run`` beside the bare interpreter importing what it imports
-(``python -c "import jax, hydra, pyarrow, rerun"``), and ``nnfb list`` (no JAX).
+(``python -c "import jax, hydra, pyarrow, rerun"``), and ``nnfb list`` (no JAX); the compile
+seconds of ``nlink`` + nn at n = 10, 20, 50 rods.
+
+Memory: ``nnfb run record.every=1 sim.t_final=200`` (W1 with every step logged): peak memory
+against the size of its log.
 
 Designs: the time of one ``nnfb design method=hji plant=rtac`` design and of one ``nnfb design
 method=pi_constrained plant=constrained_linear`` design (its regions of attraction included) with
@@ -41,6 +45,8 @@ from pathlib import Path
 TARGET_WARM = 0.05
 TARGET_COLD = 1.5
 TARGET_COMPILE = {"W1": 0.5, "W3": 2.0, "anfis": 2.0}  # issue targets on this 2-core machine
+TARGET_NLINK_COMPILE = 30.0  # n = 50 (issue 25: at most linear in n)
+NLINK_SIZES = (10, 20, 50)
 TARGET_W2_SECONDS = 16.0
 TARGET_W2_GB = 4.0
 W3_LINKS = 6
@@ -190,12 +196,18 @@ def bench_imports(repeats):
 
 
 def bench_compile(w1, w3, cold):
+    from nnfbctl import simulate
+
     print("Compile: this process has no persistent cache")
     line("W1 compile", w1["compile"], target=TARGET_COMPILE["W1"])
     line("W3 compile", w3["compile"], target=TARGET_COMPILE["W3"])
     line("anfis on twolink (10 s) compile", compile_seconds(["controller=anfis"]),
          target=TARGET_COMPILE["anfis"])
     line("gradient through a 2 s W1 run, compile", gradient_compile_seconds())
+    for n in NLINK_SIZES:
+        compiled = simulate(*w3_components(n=n), t_final=1.0, dt=1e-3).compile_seconds
+        line(f"nlink, {n} rods + nn, compile", compiled,
+             target=TARGET_NLINK_COMPILE if n == max(NLINK_SIZES) else None)
     bare, listing = bench_imports(3)
     line("bare python -c 'import jax, hydra, pyarrow, rerun'", bare)
     line("cold nnfb run (warm cache) minus that", cold["cold"] - bare, target=0.7)

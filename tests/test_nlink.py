@@ -171,15 +171,21 @@ def test_inertia_spd_and_Mdot_minus_2Vm_skew(n, links):
         np.testing.assert_allclose(coriolis, Vm @ qdot, atol=1e-12)
 
 
-@pytest.mark.parametrize("n", [3, 6, 9])
+@pytest.mark.parametrize("n", [3, 6, 9, 30])  # 9 and 30: the solve as loops over the columns
 def test_unrolled_solve_equals_lapack(n):
-    from nnfbctl.linalg import spd_solve
+    from nnfbctl.linalg import UNROLLED_SOLVE_MAX, _spd_solve_unrolled, spd_solve
 
     A = RNG.normal(size=(n, n))
     A = A @ A.T + 0.1 * np.eye(n)
     b = RNG.normal(size=n)
-    np.testing.assert_allclose(jax.jit(spd_solve)(jnp.asarray(A), jnp.asarray(b)),
-                               np.linalg.solve(A, b), rtol=1e-9, atol=1e-9)
+    x = jax.jit(spd_solve)(jnp.asarray(A), jnp.asarray(b))
+    np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-9, atol=1e-9)
+    if n > UNROLLED_SOLVE_MAX:  # the same operations in the same order as unrolled
+        unrolled = jax.jit(_spd_solve_unrolled)(jnp.asarray(A), jnp.asarray(b))
+        np.testing.assert_allclose(x, unrolled, rtol=1e-13, atol=1e-14)
+        grad = jax.grad(lambda b: jnp.sum(spd_solve(jnp.asarray(A), b) ** 2))(jnp.asarray(b))
+        np.testing.assert_allclose(grad, 2 * np.linalg.solve(A, np.linalg.solve(A, b)),
+                                   rtol=1e-8, atol=1e-10)
 
 
 def integrate(plant, torque, t_final=1.0, dt=1e-3):
