@@ -45,6 +45,20 @@ def quiet_libraries():
                             category=RuntimeWarning, module="subprocess")
 
 
+HYDRA_MODES = "Only one of --run, --multirun, --cfg, --info and --shell_completion"
+
+
+def refuse_two_modes(error):
+    """Hydra's refusal of two modes (``-m ... --cfg hydra``), raised before its reporter, as
+    one line; anything else is raised again."""
+    if not str(error).startswith(HYDRA_MODES):
+        raise error
+    print("nnfb: error: -m/--cfg/--info: give one of --run, --multirun, --cfg, --info, "
+          "--shell-completion (a sweep's config: --cfg job with one member's overrides)",
+          file=sys.stderr)
+    return 2
+
+
 def cmd_run(args):
     from nnfbctl import errors_cli, interrupts
 
@@ -58,6 +72,8 @@ def cmd_run(args):
         except KeyboardInterrupt:  # one not turned into an interrupted run or sweep
             print("nnfb: interrupted", file=sys.stderr)
             return interrupts.exit_status()
+        except ValueError as error:
+            return refuse_two_modes(error)
     return 0
 
 
@@ -73,6 +89,8 @@ def cmd_design(args):
     except KeyboardInterrupt:
         print("nnfb: interrupted", file=sys.stderr)
         return 130
+    except ValueError as error:
+        return refuse_two_modes(error)
     return 0
 
 

@@ -121,6 +121,16 @@ def test_bad_input_gets_one_line_and_nonzero_exit(tmp_path, override, message):
     assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").glob("*/*"))
 
 
+@pytest.mark.parametrize("command, args", [("run", ["-m", "gains.Kv=1,2", "--cfg", "hydra"]),
+                                           ("design", ["-m", "method.R=1,2", "--info"])])
+def test_two_hydra_modes_are_one_line_not_a_traceback(tmp_path, command, args):
+    result = nnfb(command, *args, cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip().startswith("nnfb: error: -m/--cfg/--info: give one of --run, "
+                                            "--multirun, --cfg, --info, --shell-completion")
+    assert "Traceback" not in result.stderr and not list(tmp_path.iterdir())
+
+
 def test_full_error_shows_the_traceback(tmp_path):
     result = nnfb("run", "plant.m1=-1", cwd=tmp_path, env={"HYDRA_FULL_ERROR": "1"})
     assert result.returncode != 0 and "Traceback" in result.stderr
