@@ -2,6 +2,7 @@
 against scipy's CARE, the designed controller in closed loop, bad input and sweeps."""
 
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -34,6 +35,45 @@ def test_kleinman_converges_to_the_care_solution_with_non_increasing_cost():
     assert all(later <= earlier + 1e-12 for earlier, later in zip(costs, costs[1:]))
     assert costs[0] > costs[-1] * 1.01  # the initial gain was not already optimal
     assert rows[-1]["residual"] < 1e-9
+
+
+@pytest.mark.parametrize("overrides, discrete", [
+    (["plant.A=" + str(A_UNSTABLE), "method.K0=[[4,4]]", "method.Q=[1,2]", "method.R=0.5"],
+     False),
+    (["plant=linear_discrete", "method=howard", "method.K0=[[2,2]]", "method.Q=[1,3]"], True),
+])
+def test_the_designed_gain_and_closed_loop_poles_are_python_controls(tmp_path, overrides,
+                                                                      discrete):
+    """``nnfb design`` prints and writes the gain and the closed-loop poles (design.json and
+    controller.mat); against python-control's LQR (continuous) or DLQR (discrete) of the
+    plant's A, B and the method's Q, R, and the poles of ``control.ss(A - B K, ...)``."""
+    import control
+    from scipy.io import loadmat
+
+    folder, result = design_folder(tmp_path, *overrides)
+    document = json.loads((folder / "design.json").read_text())
+    A, B = (np.array(document["config"]["plant"][k], float) for k in ("A", "B"))
+    method = document["config"]["method"]
+    Q = np.diag(np.broadcast_to(np.array(method["Q"], float), (2,)))
+    R = np.atleast_2d(method["R"])
+    K_control, _, poles_lqr = (control.dlqr if discrete else control.lqr)(A, B, Q, R)
+    K = np.array(document["controller"]["K"])
+    np.testing.assert_allclose(K, K_control, rtol=1e-8)
+    closed = control.ss(A - B @ K, B, np.eye(2), 0, dt=True if discrete else 0)
+    poles = (np.array(document["closed_loop"]["poles_real"])
+             + 1j * np.array(document["closed_loop"]["poles_imag"]))
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(closed.poles()),
+                               rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(poles_lqr), rtol=1e-6)
+    assert document["closed_loop"]["stable"] and document["closed_loop"]["time"] == (
+        "discrete" if discrete else "continuous")
+    matlab = loadmat(folder / "controller.mat")
+    np.testing.assert_array_equal(matlab["K"], K)
+    np.testing.assert_array_equal(matlab["A_cl"], A - B @ K)
+    printed = re.search(r"gain K = \[([^]]*)\]  \(u = -K x\)", result.stdout).group(1)
+    np.testing.assert_allclose([float(v) for v in printed.split(", ")], K[0], rtol=1e-5)
+    assert re.search(r"closed-loop poles \((discrete|continuous) time, linearized at 0\): "
+                     r".*: stable$", result.stdout, re.M)
 
 
 @pytest.mark.parametrize("method, tolerance", [("kleinman", 1e-10), ("howard", 1e-10),

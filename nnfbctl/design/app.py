@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import hydra
+import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
@@ -16,6 +17,7 @@ from nnfbctl.config import guard
 from nnfbctl.config.build import build_component, check_finite, check_targets, job_config
 from nnfbctl.config.schema import register
 from nnfbctl.design.folder import write_design_folder
+from nnfbctl.design.linear_quadratic import linear_closed_loop
 from nnfbctl.design.method import DesignFailed, IterationLog
 from nnfbctl.errors import ConfigError
 from nnfbctl.errors_cli import one_line, run_and_report
@@ -92,9 +94,16 @@ def run_design(cfg, out_dir, choices, overrides=()):
                     summary=design.summary, result=design.result,
                     controller=None if design.policy is None else design.policy.to_json(),
                     run_overrides=list(design.run_overrides))
+    linear = None if design.policy is None else linear_closed_loop(plant, design.policy)
+    if linear is not None:
+        poles = linear["poles"]
+        stable = (np.abs(poles).max() < 1) if plant.discrete_time else (poles.real.max() < 0)
+        document["closed_loop"] = {"time": "discrete" if plant.discrete_time else "continuous",
+                                   "poles_real": poles.real, "poles_imag": poles.imag,
+                                   "stable": bool(stable)}
     with interrupts.held():
         write_design_folder(out_dir, document, iterations.rows,
-                            f"{name} on {document['plant']}")
+                            f"{name} on {document['plant']}", linear)
     report(out_dir, document, plant)
     return document
 
@@ -108,6 +117,18 @@ def report(out_dir, document, plant):
     if document["status"] == "not_converged":
         log.warning("the iteration did not converge within method.max_iterations; the folder "
                     "holds the last iterate")
+    closed_loop = document.get("closed_loop")
+    if closed_loop is not None:
+        gain = np.asarray(document["controller"]["K"])
+        rows = "; ".join(", ".join(f"{v:.6g}" for v in row) for row in np.atleast_2d(gain))
+        log.info("  gain K = [%s]  (u = -K %s)", rows,
+                 "y" if document["controller"]["law"] == "output_feedback" else "x")
+        poles = np.asarray(closed_loop["poles_real"]) + 1j * np.asarray(closed_loop["poles_imag"])
+        shown = ", ".join(f"{p.real:.6g}" if abs(p.imag) < 1e-12 else f"{p:.6g}" for p in poles)
+        log.info("  closed-loop poles (%s time, linearized at 0): %s: %s", closed_loop["time"],
+                 shown, "stable" if closed_loop["stable"] else "NOT stable")
+        log.info("  K, A, B, C and the poles for MATLAB: %s",
+                 display_path(Path(out_dir) / "controller.mat"))
     if document["controller"] is not None:
         words = [f"plant={document['plant']}", *document["plant_overrides"],
                  "controller=designed", f"controller.design={display_path(out_dir)}"]

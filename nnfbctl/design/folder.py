@@ -10,7 +10,7 @@ import numpy as np
 from nnfbctl.record.atomic import FileSet, atomic_path
 from nnfbctl.record.metrics import strict_json
 
-DESIGN_FILES = ("design.json", "iterations.parquet", "convergence.png")
+DESIGN_FILES = ("design.json", "iterations.parquet", "convergence.png", "controller.mat")
 
 
 def plain(value):
@@ -45,8 +45,9 @@ def iteration_table(rows):
                      for k in columns})
 
 
-def write_design_folder(out_dir, document, rows, title):
-    """Write the folder's three files; ``document`` is ``design.json``'s content."""
+def write_design_folder(out_dir, document, rows, title, linear=None):
+    """Write the folder's files; ``document`` is ``design.json``'s content, ``linear`` the
+    matrices of a linear feedback design (``controller.mat``)."""
     from nnfbctl.record.parquet import write_table
 
     out_dir = Path(out_dir)
@@ -56,6 +57,25 @@ def write_design_folder(out_dir, document, rows, title):
         write_table(out_dir / "iterations.parquet", iteration_table(rows), files)
         if rows:
             write_convergence_figure(out_dir / "convergence.png", rows, title, files)
+        if linear is not None:
+            write_matlab(out_dir / "controller.mat", linear, files)
+
+
+def write_matlab(path, linear, files):
+    """``K``, ``A``, ``B``, ``C``, ``A_cl = A - B K C`` and ``poles`` as a MATLAB file
+    (``load controller.mat``), confirmed by reading it back."""
+    from scipy.io import loadmat, savemat
+
+    arrays = {"K": linear["K"], "A": linear["A"], "B": linear["B"], "C": linear["C"],
+              "A_cl": linear["closed_loop"], "poles": linear["poles"].reshape(-1, 1)}
+
+    def verify(tmp):
+        read = loadmat(tmp)
+        if any(not np.array_equal(read[k], np.atleast_2d(v)) for k, v in arrays.items()):
+            raise ValueError("not what was written")
+
+    with atomic_path(path, verify, files) as tmp:
+        savemat(tmp, arrays)
 
 
 def write_convergence_figure(path, rows, title, files):

@@ -53,6 +53,30 @@ def linearization(plant, method):
             None if k is None else np.asarray(k))
 
 
+def linear_closed_loop(plant, policy):
+    """``{"A", "B", "C", "K", "closed_loop", "poles"}`` of a linear feedback design about the
+    origin: ``A - B K`` for ``u = -K x``, ``A - B K C`` for ``u = -K y`` (``C`` the Jacobian of
+    the measured ``y``), with its eigenvalues (continuous time, or the map's for a discrete-time
+    plant); ``None`` for another law, or a plant that is not input-affine about an equilibrium
+    at the origin."""
+    from nnfbctl.plants.input_affine import InputAffinePlant
+
+    law = policy.law
+    if law not in ("state_feedback", "output_feedback") or not isinstance(plant, InputAffinePlant):
+        return None
+    origin = jnp.zeros(plant.n_states)
+    if not np.allclose(plant.drift(origin), 0.0):
+        return None
+    A = np.asarray(jax.jacfwd(plant.drift)(origin))
+    B = np.asarray(plant.input_gain(origin))
+    K = np.asarray(policy.K)
+    C = (np.asarray(jax.jacfwd(lambda x: plant.output_parts(x)["y"])(origin))
+         if law == "output_feedback" else np.eye(plant.n_states))
+    closed = A - B @ K @ C
+    return {"A": A, "B": B, "C": C, "K": K, "closed_loop": closed,
+            "poles": np.linalg.eigvals(closed)}
+
+
 def lq_settings(plant, discrete, method, Q, R, tol, max_iterations):
     """What every linear-quadratic method checks and keeps: the plant's ``A``, ``B`` and
     ``x0``, the weights ``Q`` (>= 0) and ``R`` (> 0), ``tol`` and ``max_iterations``, by
