@@ -95,6 +95,8 @@ def test_design_folder_and_the_designed_controller_in_closed_loop(tmp_path):
     assert (folder / "convergence.png").read_bytes()[:4] == b"\x89PNG"
     assert (folder / ".hydra" / "config.yaml").is_file()
     assert "controller=designed controller.design=d" in result.stderr + result.stdout
+    last = document["iterations"] - 1  # the numbers the design ended on are shown
+    assert re.search(rf"^kleinman iteration {last}: cost ", result.stdout, re.M), result.stdout
 
     run = nnfb("run", "plant=linear", "plant.A=" + str(A_UNSTABLE), "plant.x0=[1,-0.5]",
                "controller=designed", f"controller.design={folder}", "sim.t_final=12",

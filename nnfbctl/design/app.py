@@ -81,6 +81,7 @@ def run_design(cfg, out_dir, choices, overrides=()):
     try:
         design = method.design(plant, iterations)
     except (DesignFailed, KeyboardInterrupt) as stop:
+        iterations.close()
         status = "failed" if isinstance(stop, DesignFailed) else "interrupted"
         error = str(stop) if status == "failed" else "interrupted"
         document.update(status=status, error=error, iterations=len(iterations),
@@ -89,6 +90,7 @@ def run_design(cfg, out_dir, choices, overrides=()):
             write_design_folder(out_dir, document, iterations.rows, f"{name}: {status}")
         raise Stopped(status, f"{error} ({display_path(out_dir)} is marked {status}; it holds "
                       f"the {len(iterations)} iteration(s) done)") from None
+    iterations.close()
     document.update(status="converged" if design.converged else "not_converged",
                     iterations=len(iterations), design_seconds=time.perf_counter() - start,
                     summary=design.summary, result=design.result,

@@ -33,7 +33,8 @@ def plant_error(message):
 class IterationLog:
     """The rows of ``iterations.parquet``: ``iteration`` and the method's numbers (a cost or
     value at reference states, the change of the weights, the residual of the value
-    equation). A progress line is logged for the first iterations and every tenth."""
+    equation). A progress line is logged for the first iterations and every tenth, and the last
+    one when the design ends (:meth:`close`)."""
 
     def __init__(self, name="design"):
         self.name = name
@@ -43,11 +44,22 @@ class IterationLog:
         row = {"iteration": len(self.rows)}
         row.update({k: float(np.asarray(v)) for k, v in values.items()})
         self.rows.append(row)
-        i = row["iteration"]
-        if i < 5 or i % 10 == 0:
-            numbers = ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "iteration")
-            log.info("%s iteration %d: %s", self.name, i, numbers)
+        if self._shown(row["iteration"]):
+            self._log(row)
         return row
+
+    @staticmethod
+    def _shown(i):
+        return i < 5 or i % 10 == 0
+
+    def _log(self, row):
+        numbers = ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "iteration")
+        log.info("%s iteration %d: %s", self.name, row["iteration"], numbers)
+
+    def close(self):
+        """Log the last iteration if its line was skipped (the numbers the design ended on)."""
+        if self.rows and not self._shown(self.rows[-1]["iteration"]):
+            self._log(self.rows[-1])
 
     def last(self, key, default=math.nan):
         return self.rows[-1].get(key, default) if self.rows else default
