@@ -20,6 +20,7 @@
 import argparse
 import json
 import os
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -141,6 +142,20 @@ def describe(path, width=110):
     return text[: width - 3].rsplit(" ", 1)[0] + " ..."
 
 
+OPTION_KEY = re.compile(r"^([A-Za-z_][\w]*):(?:\s+(.*?))?\s*(?:#\s?(.*))?$")
+
+
+def option_keys(path):
+    """``(key, default, comment)`` of each top-level key of an option's file, as written there
+    (``_target_`` and the defaults list left out)."""
+    keys = []
+    for line in Path(path).read_text().splitlines():
+        found = OPTION_KEY.match(line)
+        if found and found.group(1) not in ("_target_", "defaults"):
+            keys.append((found.group(1), found.group(2) or "", found.group(3) or ""))
+    return keys
+
+
 def cmd_list(argv):
     import textwrap
 
@@ -149,7 +164,8 @@ def cmd_list(argv):
     parser = argparse.ArgumentParser(prog="nnfb list", description="options of config groups")
     parser.add_argument("group", nargs="?", choices=GROUPS)
     parser.add_argument("-v", "--verbose", action="store_true",
-                        help="whole descriptions, each under its option")
+                        help="whole descriptions, each under its option, with its keys and "
+                        "their defaults")
     args = parser.parse_args(argv)
     cut = False
     for group in [args.group] if args.group else GROUPS:
@@ -163,6 +179,11 @@ def cmd_list(argv):
                 print(f"  {f.stem}")
                 print(textwrap.fill(describe(f, width=None), width=100, initial_indent=" " * 6,
                                     subsequent_indent=" " * 6))
+                keys = option_keys(f) if group != "experiment" else []  # those set a whole run
+                key_width = max((len(f"{k}: {v}") for k, v, _ in keys), default=0)
+                for key, default, comment in keys:
+                    entry = f"{key}: {default}".ljust(key_width)
+                    print(f"        {entry}  {comment}".rstrip())
             else:
                 print(f"  {f.stem:<{width}}  {describe(f)}")
                 cut = cut or describe(f) != describe(f, width=None)

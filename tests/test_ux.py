@@ -268,6 +268,16 @@ def test_list_verbose_shows_whole_descriptions():
     assert " ".join(block.split()) == " ".join(text.split())
 
 
+def test_list_verbose_shows_each_key_with_its_default_and_comment():
+    """The keys a user can set on an option, read from its file without starting JAX."""
+    full = nnfb("list", "controller", "-v", cwd=ROOT).stdout
+    block = full.split("\n  adaptive_lip\n")[1].split("\n  adaptive_robust\n")[0]
+    keys = [line.split()[0] for line in block.splitlines() if line.startswith(" " * 8)]
+    assert keys == ["Gamma:", "theta0:", "estimate_friction:"]
+    assert re.search(r"^ {8}Gamma: 10\.0 +F of 000: scalar, per-parameter list or matrix$",
+                     block, re.M)
+
+
 def test_readme_and_bench_sweep_1000_members():
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
