@@ -13,8 +13,10 @@ import argparse
 import contextlib
 import json
 import logging
+import math
 import shutil
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,16 +30,44 @@ SERIES = "timeseries.parquet"
 log = logging.getLogger("nnfb")
 
 
-def _same(a, b):
-    """Equal bit for bit (JSON's text of a float is exact; NaN equals NaN)."""
-    return json.dumps(a) == json.dumps(b)
+@dataclass(frozen=True)
+class Tolerance:
+    """How close counts as the same: ``|new - old| <= atol + rtol |old|`` (both 0: bit for
+    bit, the default)."""
+
+    rtol: float = 0.0
+    atol: float = 0.0
+
+    @property
+    def exact(self):
+        return self.rtol == 0 and self.atol == 0
+
+    def __str__(self):
+        return f"rtol={self.rtol:g}, atol={self.atol:g}"
 
 
-def compare_metrics(old, new):
+EXACT = Tolerance()
+
+
+def _is_number(value):
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _same(a, b, tolerance=EXACT):
+    """Equal bit for bit (JSON's text of a float is exact; NaN equals NaN), or numbers within
+    ``tolerance``."""
+    if json.dumps(a) == json.dumps(b):
+        return True
+    return (not tolerance.exact and _is_number(a) and _is_number(b)
+            and bool(np.isclose(b, a, rtol=tolerance.rtol, atol=tolerance.atol)))
+
+
+def compare_metrics(old, new, tolerance=EXACT):
     """``{key: (old value, new value)}`` of the old folder's metrics that differ in the new
-    one (or are missing there), timings excluded."""
+    one beyond ``tolerance`` (or are missing there), timings excluded."""
     keys = [k for k in old if k not in TIMINGS]
-    return {k: (old.get(k), new.get(k)) for k in keys if not _same(old.get(k), new.get(k))}
+    return {k: (old.get(k), new.get(k)) for k in keys
+            if not _same(old.get(k), new.get(k), tolerance)}
 
 
 def added_metrics(old, new):
@@ -45,9 +75,10 @@ def added_metrics(old, new):
     return [k for k in new if k not in old and k not in TIMINGS]
 
 
-def compare_series(old_path, new_path):
-    """``{column: max |old - new|}`` of the columns that differ bit for bit, a note on the
-    old file's columns or rows that the new one lacks, and the columns only the new one has."""
+def compare_series(old_path, new_path, tolerance=EXACT):
+    """``{column: max |old - new|}`` of the columns that differ beyond ``tolerance`` (bit for
+    bit by default), a note on the old file's columns or rows that the new one lacks, and the
+    columns only the new one has."""
     import pyarrow.parquet as pq
 
     old, new = pq.read_table(old_path), pq.read_table(new_path)
@@ -59,7 +90,8 @@ def compare_series(old_path, new_path):
     differ = {}
     for name in common:
         a, b = (t.column(name).to_numpy() for t in (old, new))
-        if a.tobytes() != b.tobytes():
+        if a.tobytes() != b.tobytes() and (tolerance.exact or not np.allclose(
+                b, a, rtol=tolerance.rtol, atol=tolerance.atol, equal_nan=True)):
             differ[name] = float(np.max(np.abs(a - b)))
     return differ, (f"columns missing in the new file: {', '.join(only)}" if only else None), added
 
@@ -136,7 +168,14 @@ def main(argv):
                                      "config again into a new folder and compare the results")
     parser.add_argument("run", nargs="?", help="run folder (default: the latest)")
     parser.add_argument("-o", "--output", help="new run folder (default outputs/DATE/TIME)")
+    parser.add_argument("--rtol", type=float, default=0.0, help="relative tolerance of the "
+                        "comparison (default 0: bit for bit)")
+    parser.add_argument("--atol", type=float, default=0.0, help="absolute tolerance (default 0)")
     args = parser.parse_args(argv)
+    for key, value in (("--rtol", args.rtol), ("--atol", args.atol)):
+        if not (math.isfinite(value) and value >= 0):
+            raise ConfigError(key, f"must be a finite number >= 0, got {value:g}")
+    tolerance = Tolerance(args.rtol, args.atol)
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stdout)
     run = resolve_run(args.run, needs=".hydra/config.yaml")
     if not (run / ".hydra" / "config.yaml").exists():
@@ -144,7 +183,7 @@ def main(argv):
     check_readable(run)
     out_dir = Path(args.output) if args.output else timestamped_folder()
     with claimed(out_dir):
-        return reproduce(run, out_dir)
+        return reproduce(run, out_dir, tolerance)
 
 
 @contextlib.contextmanager
@@ -171,25 +210,27 @@ def claimed(out_dir):
                 break
 
 
-def reproduce(run, out_dir):
+def reproduce(run, out_dir, tolerance=EXACT):
     from nnfbctl.runs import read_metrics
 
-    print(f"reproducing {run}")
+    print(f"reproducing {run}" + ("" if tolerance.exact else f" (within {tolerance})"))
     metrics = rerun(run, out_dir)
-    differ = compare_metrics(read_metrics(run), metrics)
-    print("metrics (timings excluded): " + ("identical" if not differ else
+    differ = compare_metrics(read_metrics(run), metrics, tolerance)
+    same = "identical" if tolerance.exact else f"within {tolerance}"
+    print("metrics (timings excluded): " + (same if not differ else
           "differ, by: " + ", ".join(_difference(k, a, b) for k, (a, b) in differ.items())))
     added = added_metrics(read_metrics(run), metrics)
     if added:
         print(f"metrics this version adds (not compared): {', '.join(added)}")
     columns, note = {}, None
     if (run / SERIES).exists() and (out_dir / SERIES).exists():
-        columns, note, added = compare_series(run / SERIES, out_dir / SERIES)
+        columns, note, added = compare_series(run / SERIES, out_dir / SERIES, tolerance)
         findings = [note] if note else []
         if columns:
             findings.append(f"{len(columns)} columns differ, max abs difference: " +
                             ", ".join(f"{name} {diff:.3g}" for name, diff in columns.items()))
-        print(f"{SERIES}: {'; '.join(findings) or 'identical, bit for bit'}")
+        agreed = "identical, bit for bit" if tolerance.exact else f"within {tolerance}"
+        print(f"{SERIES}: {'; '.join(findings) or agreed}")
         if added:
             print(f"columns this version adds (not compared): {', '.join(added)}")
         changed = versions_changed(run / SERIES, out_dir / SERIES)
@@ -201,10 +242,14 @@ def reproduce(run, out_dir):
     identical = not differ and not columns and note is None
     with atomic_path(out_dir / "reproduction.json") as tmp:
         tmp.write_text(json.dumps({"reproduces": str(run), "identical": identical,
+                                   "rtol": tolerance.rtol, "atol": tolerance.atol,
                                    "metrics_differ": sorted(differ),
                                    "columns_max_abs_difference": columns}, indent=2) + "\n")
-    print(f"{'identical' if identical else 'NOT identical'}: {run} and {out_dir}")
-    if not identical and batched_member(run):
+    verdict = ("identical" if tolerance.exact else f"within {tolerance}") if identical else (
+        "NOT identical" if tolerance.exact else f"NOT within {tolerance}")
+    print(f"{verdict}: {run} and {out_dir}")
+    if not identical and tolerance.exact and batched_member(run):
         print(f"({run} is a member of a batched sweep, simulated vectorized with the others: a "
-              "single run agrees with it to round-off, not bit for bit)")
+              "single run agrees with it to round-off, not bit for bit: compare with --rtol "
+              "1e-9)")
     return 0 if identical else 1

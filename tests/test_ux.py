@@ -240,6 +240,35 @@ def test_reproduce_reports_identical_and_the_differences(workspace, tmp_path):
     assert not (tmp_path / "new").exists()
 
 
+def test_reproduce_within_a_tolerance(workspace, tmp_path):
+    """A folder that differs by round-off (as a batched sweep member does) is NOT identical bit
+    for bit, and reproduces with ``--rtol``; a larger difference stays outside it."""
+    cwd, run = workspace["cwd"], workspace["run"]
+    close = tmp_path / "close"
+    shutil.copytree(cwd / run, close)
+    table = pq.read_table(close / "timeseries.parquet")
+    e1 = table.column("e_1").to_numpy() * (1 + 1e-13)
+    table = table.set_column(table.column_names.index("e_1"), "e_1", pa.array(e1))
+    pq.write_table(table, close / "timeseries.parquet")
+    metrics = json.loads((close / "metrics.json").read_text())
+    metrics["rms_e"] *= 1 + 1e-14
+    (close / "metrics.json").write_text(json.dumps(metrics))
+    exact = nnfb("reproduce", str(close), "-o", str(tmp_path / "a"), cwd=cwd)
+    assert exact.returncode == 1 and "NOT identical" in exact.stdout
+    within = nnfb("reproduce", str(close), "-o", str(tmp_path / "b"), "--rtol", "1e-9", cwd=cwd)
+    assert within.returncode == 0, within.stdout + within.stderr
+    assert "timeseries.parquet: within rtol=1e-09, atol=0" in within.stdout
+    assert json.loads((tmp_path / "b" / "reproduction.json").read_text())["rtol"] == 1e-9
+    metrics["rms_e"] *= 1.01
+    (close / "metrics.json").write_text(json.dumps(metrics))
+    outside = nnfb("reproduce", str(close), "-o", str(tmp_path / "c"), "--rtol", "1e-9", cwd=cwd)
+    assert outside.returncode == 1 and "NOT within rtol=1e-09" in outside.stdout
+    assert re.search(r"differ, by: rms_e ", outside.stdout)
+    refused = nnfb("reproduce", str(close), "--rtol", "-1", cwd=cwd)
+    assert refused.returncode == 2
+    assert refused.stderr.strip() == "nnfb: error: --rtol: must be a finite number >= 0, got -1"
+
+
 def test_reproduce_refuses_a_folder_another_nnfb_is_writing(workspace, tmp_path):
     """Two reproductions (or a run) into one ``-o`` folder would mix their files."""
     from nnfbctl.run_folder import FolderLock
