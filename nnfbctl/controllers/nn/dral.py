@@ -20,7 +20,11 @@ unknown ideal weights. ``W(0) = 0`` (002: "the NN weights are initialized at zer
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
-from nnfbctl.controllers.nn.lewis_nn import check_robust_gains, initial_hidden_weights
+from nnfbctl.controllers.nn.lewis_nn import (
+    OneLayerGains,
+    check_robust_gains,
+    initial_hidden_weights,
+)
 from nnfbctl.errors import require_positive
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.networks.inputs import NNInput
@@ -34,10 +38,7 @@ from nnfbctl.registry import factory
 class DRAL(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
-    F: float
-    kappa: float
-    Kz: float
-    Zm: float
+    net: OneLayerGains
     V0: jnp.ndarray
     nn_input: NNInput = static(NNInput())
 
@@ -51,7 +52,7 @@ class DRAL(FilteredErrorController):
         check_robust_gains(Kz, Zm)
         nn_input = NNInput.create(input, plant)
         V0 = initial_hidden_weights(nn_input.size(Kv.shape[0]), hidden, V_init_scale, seed)
-        return cls(Kv, Lam, *(jnp.asarray(v, float) for v in (F, kappa, Kz, Zm)), V0, nn_input)
+        return cls(Kv, Lam, OneLayerGains.create(F, kappa, Kz, Zm), V0, nn_input)
 
     def initial_state(self):
         return {"W": jnp.zeros((self.V0.shape[1] + 1, self.Kv.shape[0]))}
@@ -64,8 +65,8 @@ class DRAL(FilteredErrorController):
         R = jnp.sign(r)
         f_hat = tmv(W, sigma)
         W_norm = jnp.linalg.norm(W)
-        tau = f_hat + mv(self.Kv, r) - robustifying_term(self.Kz, self.Zm, (W_norm,), r)
-        W_dot = self.F * (jnp.outer(sigma, R) - self.kappa * W)
+        tau = f_hat + mv(self.Kv, r) - robustifying_term(self.net.Kz, self.net.Zm, (W_norm,), r)
+        W_dot = self.net.F * (jnp.outer(sigma, R) - self.net.kappa * W)
         signals = {"W_norm": W_norm, "nn_output": f_hat, "reinforcement": R,
                    "lyapunov_r": jnp.sum(jnp.abs(r))}
         return tau, {"W": W_dot}, signals

@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
-from nnfbctl.controllers.nn.lewis_nn import check_robust_gains
+from nnfbctl.controllers.nn.lewis_nn import OneLayerGains, check_robust_gains
 from nnfbctl.errors import ConfigError, per_entry, require_integer, require_positive, show
 from nnfbctl.linalg import mv, tmv
 from nnfbctl.networks.basis import BASES, basis, grid_centers
@@ -45,10 +45,7 @@ def grid_bound(key, value, d):
 class FLNN(FilteredErrorController):
     Kv: jnp.ndarray
     Lam: jnp.ndarray
-    F: float
-    kappa: float
-    Kz: float
-    Zm: float
+    net: OneLayerGains
     centers: jnp.ndarray  # (d, centers)
     width: jnp.ndarray    # (d, 1): variance (rbf) or grid spacing (cmac)
     basis: str = static("rbf")
@@ -78,7 +75,7 @@ class FLNN(FilteredErrorController):
                               f"{show(grid_max)} against {show(grid_min)}")
         spacing = (high - low) / (centers - 1)
         width = np.full(d, float(variance)) if basis == "rbf" else spacing
-        return cls(Kv, Lam, *(jnp.asarray(v, float) for v in (F, kappa, Kz, Zm)),
+        return cls(Kv, Lam, OneLayerGains.create(F, kappa, Kz, Zm),
                    jnp.asarray(grid_centers(low, high, centers)), jnp.asarray(width[:, None]),
                    basis, nn_input)
 
@@ -99,8 +96,9 @@ class FLNN(FilteredErrorController):
         phi = self.features(meas)
         f_hat = tmv(W, phi)
         W_norm = jnp.linalg.norm(W)
-        tau = f_hat + mv(self.Kv, r) - robustifying_term(self.Kz, self.Zm, (W_norm,), r)
-        W_dot = self.F * (jnp.outer(phi, r) - e_modification(self.kappa, jnp.linalg.norm(r), W))
+        tau = f_hat + mv(self.Kv, r) - robustifying_term(self.net.Kz, self.net.Zm, (W_norm,), r)
+        W_dot = self.net.F * (jnp.outer(phi, r)
+                              - e_modification(self.net.kappa, jnp.linalg.norm(r), W))
         return tau, {"W": W_dot}, {"W_norm": W_norm, "nn_output": f_hat}
 
     def diagnostics(self, plant, t, meas, ref, z):

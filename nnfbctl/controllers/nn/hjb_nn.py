@@ -34,6 +34,7 @@ import numpy as np
 import scipy.linalg
 
 from nnfbctl.controllers.base import FilteredErrorController, tracking_errors
+from nnfbctl.controllers.nn.lewis_nn import OneLayerGains
 from nnfbctl.errors import (
     ConfigError,
     gain_matrix,
@@ -91,10 +92,7 @@ class HJBNN(FilteredErrorController):
     Lam: jnp.ndarray
     K: jnp.ndarray
     R_inv: jnp.ndarray
-    F: float
-    kappa: float
-    Kz: float
-    Zm: float
+    net: OneLayerGains
     V: jnp.ndarray  # fixed input weights of the basis
 
     requires = frozenset({"rigid_body_model"})
@@ -119,8 +117,8 @@ class HJBNN(FilteredErrorController):
         require_seed("seed", seed)
         K, Lam, R_inv = hjb_design(Q11, Q12, Q22, Z, R)
         V = random_hidden_weights(5 * n + 1, hidden, V_init_scale, seed)
-        scalars = (jnp.asarray(v, float) for v in (F, kappa, Kz, Zm))
-        return cls(jnp.asarray(Lam), jnp.asarray(K), jnp.asarray(R_inv), *scalars, V)
+        return cls(jnp.asarray(Lam), jnp.asarray(K), jnp.asarray(R_inv),
+                   OneLayerGains.create(F, kappa, Kz, Zm), V)
 
     def initial_state(self):
         return {"W": jnp.zeros((self.V.shape[1] + 1, self.K.shape[0]))}
@@ -131,8 +129,8 @@ class HJBNN(FilteredErrorController):
         phi = basis(self.V, plain_input(e, edot, ref))
         f_hat = tmv(W, phi)
         W_norm = jnp.linalg.norm(W)
-        tau = f_hat + mv(self.R_inv, r) - robustifying_term(self.Kz, self.Zm, (W_norm,), r)
-        W_dot = one_layer_rate(self.F, self.kappa, phi, r, W)
+        tau = f_hat + mv(self.R_inv, r) - robustifying_term(self.net.Kz, self.net.Zm, (W_norm,), r)
+        W_dot = one_layer_rate(self.net.F, self.net.kappa, phi, r, W)
         return tau, {"W": W_dot}, {"W_norm": W_norm, "nn_output": f_hat}
 
     def diagnostics(self, plant, t, meas, ref, z):

@@ -96,6 +96,22 @@ class NetGains:
         return cls(*(leaf(v) for v in (F, G, kappa, Kz, Zm)))
 
 
+@component
+class OneLayerGains:
+    """The tuning constants of a net whose first layer is fixed (a basis): the learning rate
+    ``F``, the e-modification ``kappa`` and the robustifying term's ``Kz``, ``Zm`` (the
+    :class:`NetGains` without the hidden layer's ``G``)."""
+
+    F: jnp.ndarray
+    kappa: jnp.ndarray
+    Kz: jnp.ndarray
+    Zm: jnp.ndarray
+
+    @classmethod
+    def create(cls, F, kappa, Kz, Zm):
+        return cls(*(jnp.asarray(v, float) for v in (F, kappa, Kz, Zm)))
+
+
 class TunedNet(NamedTuple):
     """One two-layer NN at one instant: its output, the robustifying term ``v`` and the weight
     rates of the backprop-type law tuned on an error signal."""
