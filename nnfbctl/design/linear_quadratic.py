@@ -64,11 +64,11 @@ def linear_closed_loop(plant, policy):
     law = policy.law
     if law not in ("state_feedback", "output_feedback") or not isinstance(plant, InputAffinePlant):
         return None
-    origin = jnp.zeros(plant.n_states)
-    if not np.allclose(plant.drift(origin), 0.0):
+    try:
+        A, B, _ = linearization(plant, law)
+    except ConfigError:  # the origin is not an equilibrium: no linear closed loop about it
         return None
-    A = np.asarray(jax.jacfwd(plant.drift)(origin))
-    B = np.asarray(plant.input_gain(origin))
+    origin = jnp.zeros(plant.n_states)
     K = np.asarray(policy.K)
     C = (np.asarray(jax.jacfwd(lambda x: plant.output_parts(x)["y"])(origin))
          if law == "output_feedback" else np.eye(plant.n_states))
