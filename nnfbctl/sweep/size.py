@@ -58,23 +58,26 @@ def check_sweep_size(overrides, launcher):
     swept = sorted((n, key) for key, n in counts.items() if n > 1)
     product = " x ".join(f"{n} ({key})" for n, key in reversed(swept))
     product = f"{product} = {members}" if len(swept) > 1 else str(members)
-    allowed = (f"hydra.launcher.max_members = {limit} (raise it to run this sweep)" if limit
-               else f"{DEFAULT_MAX_MEMBERS} with this launcher (hydra/launcher=batched takes "
-               "hydra.launcher.max_members)")
     raise ConfigError(swept[-1][1], f"the sweep would have {product} members; "
-                      f"the limit is {allowed}")
+                      f"the limit is {limit_text(limit)}")
+
+
+def limit_text(limit):
+    """The limit on members a launcher sets (``None``: it has none of its own)."""
+    return (f"hydra.launcher.max_members = {limit} (raise it to run this sweep)" if limit
+            else f"{DEFAULT_MAX_MEMBERS} with this launcher (hydra/launcher=batched takes "
+            "hydra.launcher.max_members)")
 
 
 def check_trial_count(n_trials, launcher):
     """Refuse an optimizing sweeper's ``n_trials`` above the ``launcher``'s ``max_members``
     (each trial is a member of the sweep folder)."""
-    limit = getattr(launcher, "max_members", None) or DEFAULT_MAX_MEMBERS
+    limit = getattr(launcher, "max_members", None)
     if not isinstance(n_trials, int) or isinstance(n_trials, bool) or n_trials < 1:
         raise ConfigError("hydra.sweeper.n_trials", f"must be an integer >= 1, got {n_trials!r}")
-    if n_trials > limit:
+    if n_trials > (limit or DEFAULT_MAX_MEMBERS):
         raise ConfigError("hydra.sweeper.n_trials", f"{n_trials} trials would be {n_trials} "
-                          f"members; the limit is hydra.launcher.max_members = {limit} (raise "
-                          "it to run this sweep)")
+                          f"members; the limit is {limit_text(limit)}")
 
 
 def limit_optuna_trials(sweeper):
