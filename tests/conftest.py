@@ -6,9 +6,17 @@ from pathlib import Path
 
 import pytest
 
+# The suite checks arithmetic, not speed: XLA's backend at optimization level 0 compiles a closed
+# loop in half the time and runs it slower, which for the suite's short runs is a net gain
+# (results agree to round-off; docs/design.md). NNFB_TEST_XLA_OPTIMIZE=1 keeps XLA's default.
+if (os.environ.get("NNFB_TEST_XLA_OPTIMIZE") != "1"
+        and "--xla_backend_optimization_level=" not in os.environ.get("XLA_FLAGS", "")):
+    os.environ["XLA_FLAGS"] = " ".join([os.environ.get("XLA_FLAGS", ""),
+                                        "--xla_backend_optimization_level=0"]).strip()
+
 # before anything loads NumPy: x64, the compilation cache, and NumPy's OpenBLAS limited to one
 # thread (its idle threads otherwise make a least-squares solve a hundred times slower)
-import nnfbctl  # noqa: F401
+import nnfbctl  # noqa: E402, F401
 
 ROOT = Path(__file__).resolve().parent.parent
 

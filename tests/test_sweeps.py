@@ -201,6 +201,8 @@ def test_tune_reduces_the_objective_where_the_better_gain_is_known(tmp_path):
 
 
 @pytest.mark.ray
+@pytest.mark.full("the Ray extra's cluster start (about 15 s): test_joblib_launcher_completes_two_"
+                  "members runs the same members through Hydra's process-pool launcher")
 def test_ray_launcher_completes_two_members(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_ray_launcher", reason="the ray extra is not installed")
     import os

@@ -401,7 +401,8 @@ def _viewer_loaded(driver, grpc_port, received):
     return sum(received.values())
 
 
-@pytest.mark.slow
+@pytest.mark.full("a browser (Debian's Chromium, about 25 s): test_view_serves_web_viewer_on_"
+                  "loopback_only checks that the viewer serves the recording on 127.0.0.1")
 def test_web_viewer_fetches_and_draws_the_recording_in_chromium(workspace, tmp_path):
     """``nnfb view --web`` serves one URL; headless Chromium opens it, fetches the recording
     from the served port and draws a canvas that is not blank."""
