@@ -1,6 +1,6 @@
 """Where the suite's time goes: a pytest plugin that records, per test, its wall seconds and
 JAX's compilation events in this process (tracing, lowering, XLA backend compile: count and
-seconds), and the subprocesses it started. Enabled by ``NNFB_COMPILE_PROFILE=FOLDER`` (see
+seconds), Hydra's compositions (count and seconds) and the subprocesses it started. Enabled by ``NNFB_COMPILE_PROFILE=FOLDER`` (see
 ``conftest.py``); each worker writes ``FOLDER/compiles-WORKER.json``, and
 
     python tests/compile_profile.py FOLDER
@@ -43,6 +43,20 @@ class CompileProfile:
 
         subprocess.Popen.__init__ = counted
 
+        from hydra._internal.hydra import Hydra
+
+        compose_config = Hydra.compose_config
+
+        def timed(hydra, *args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return compose_config(hydra, *args, **kwargs)
+            finally:
+                self.tests[self.current]["compose"] += time.perf_counter() - start
+                self.tests[self.current]["compose_count"] += 1
+
+        Hydra.compose_config = timed
+
     def pytest_runtest_protocol(self, item, nextitem):
         self.current = item.nodeid
         self.tests[item.nodeid]["start"] = time.perf_counter()
@@ -62,7 +76,8 @@ def report(folder, top=25):
     tests = {}
     for path in sorted(Path(folder).glob("compiles-*.json")):
         tests.update(json.loads(path.read_text()))
-    keys = ("wall", "xla", "xla_count", "lower", "trace", "subprocesses")
+    keys = ("wall", "xla", "xla_count", "lower", "trace", "compose", "compose_count",
+            "subprocesses")
     files = collections.defaultdict(collections.Counter)
     for test, counter in tests.items():
         files[test.split("::")[0]].update({k: counter.get(k, 0) for k in keys} | {"tests": 1})
@@ -70,11 +85,12 @@ def report(folder, top=25):
     for counter in files.values():
         total.update(counter)
     print("totals: " + ", ".join(f"{k} {total[k]:.0f}" for k in ("tests", *keys)))
-    print(f"{'wall s':>8} {'xla s':>7} {'xla n':>6} {'lower':>6} {'trace':>6} {'procs':>5} "
-          f"{'tests':>5}  file")
+    print(f"{'wall s':>8} {'xla s':>7} {'xla n':>6} {'lower':>6} {'trace':>6} {'comp s':>6} "
+          f"{'comp n':>6} {'procs':>5} {'tests':>5}  file")
     for name, c in sorted(files.items(), key=lambda kv: -kv[1]["wall"]):
         print(f"{c['wall']:8.1f} {c['xla']:7.1f} {c['xla_count']:6.0f} {c['lower']:6.1f} "
-              f"{c['trace']:6.1f} {c['subprocesses']:5.0f} {c['tests']:5.0f}  {name}")
+              f"{c['trace']:6.1f} {c['compose']:6.1f} {c['compose_count']:6.0f} "
+              f"{c['subprocesses']:5.0f} {c['tests']:5.0f}  {name}")
     print(f"\nheaviest {top} tests:")
     for test, c in sorted(tests.items(), key=lambda kv: -kv[1].get("wall", 0))[:top]:
         print(f"{c.get('wall', 0):8.1f} {c.get('xla', 0):7.1f} {c.get('xla_count', 0):6.0f} "

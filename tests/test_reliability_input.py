@@ -1,6 +1,7 @@
 """Bad input is refused with one line naming the key, exit status 2 and no folder left behind;
 non-finite numbers, oversize runs and sweeps are refused before anything starts."""
 
+import functools
 import inspect
 import json
 import math
@@ -267,16 +268,18 @@ def runnable_with(plant):
             *([] if {"q", "qdot"} <= set(built.outputs) else ["controller=none"])]
 
 
-def composed_jobs():
-    for group in ("plant", "controller", "reference"):
-        for option in component_options(group):
-            choice = f"{group}={option}"
-            extra = runnable_with(option) if group == "plant" else PARTNERS.get(choice, [])
-            if choice not in NOT_COMPOSED_ALONE:
-                yield choice, job_config(compose([choice, *extra]))
+CHOICES = sorted(f"{group}={option}" for group in ("plant", "controller", "reference")
+                 for option in component_options(group)
+                 if f"{group}={option}" not in NOT_COMPOSED_ALONE)
 
 
-JOBS = dict(composed_jobs())
+@functools.cache
+def composed_job(choice):
+    """The job config of ``choice`` with what it needs to run (composed when a test asks: a
+    composition at collection would cost every worker all of them)."""
+    group, option = choice.split("=")
+    extra = runnable_with(option) if group == "plant" else PARTNERS.get(choice, [])
+    return job_config(compose([choice, *extra]))
 
 
 def numeric_keys(job):
@@ -292,9 +295,9 @@ def is_numeric(value):
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
-@pytest.mark.parametrize("choice", sorted(JOBS))
+@pytest.mark.parametrize("choice", CHOICES)
 def test_every_numeric_value_must_be_finite(choice):
-    job = JOBS[choice]
+    job = composed_job(choice)
     build(job)
     keys = list(numeric_keys(job))
     assert len(keys) > 8
@@ -308,9 +311,9 @@ def test_every_numeric_value_must_be_finite(choice):
             assert str(refused.value).startswith(f"{group}.{key}: must be finite"), choice
 
 
-@pytest.mark.parametrize("choice", sorted(JOBS))
+@pytest.mark.parametrize("choice", CHOICES)
 def test_scalar_parameters_refuse_lists_and_unknown_keys_are_named(choice):
-    job = JOBS[choice]
+    job = composed_job(choice)
     group = choice.split("=")[0]
     target = resolve_target(job[group]["_target_"], f"{group}._target_")
     scalars = [name for name, p in inspect.signature(target.function).parameters.items()
