@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from nnfbctl import claims
+from nnfbctl.claims.declared import claimed, threshold
 from nnfbctl.plants.mechanical import ARM_UNITS
 from nnfbctl.record.figures import pyplot, save
 
@@ -61,7 +62,7 @@ def nn_vs_pd():
     ratio = final["pd"] / final["nn"]
     fig, axes = _figure(2, title="002 Table 1: PD against the Lewis NN controller, Kv = 20, "
                         f"Lam = 5\nfinal-5-s RMS error PD / NN = {ratio[0]:.1f}, {ratio[1]:.1f}"
-                        " (claim: >= 3)")
+                        f" ({claimed('nn_vs_pd', 'pd_over_nn')})")
     _abs_error_panels(axes[:, 0], {"PD": runs["pd"], "NN": runs["nn"]})
     for ax in axes[:, 0]:
         ax.axvspan(15, 20, color="0.85", label="final window")
@@ -75,7 +76,8 @@ def nn_weights_bounded():
     agree within 5 % and do not exceed the transient's."""
     traj = claims.nn_weights()
     fig, axes = _figure(2, title="Lewis NN controller over 60 s: weight norms stay bounded\n"
-                        "bars: maxima over 0-20, 20-40, 40-60 s (claim: last two within 5 %)")
+                        "bars: maxima over 0-20, 20-40, 40-60 s (claim: last two within "
+                        f"{100 * threshold('nn_weights_bounded', 'plateau'):g} %)")
     for ax, name in zip(axes[:, 0], ("W_norm", "V_norm")):
         ax.plot(traj.t, traj[name], lw=0.8, label=name)
         for start in (0, 20, 40):
@@ -91,11 +93,12 @@ def nn_weights_bounded():
 def ct_exact():
     """Computed torque with the true model: e'' + Kv e' + Kp e = 0, so after the transient
     |e| < 1e-6."""
+    exact = threshold("ct_exact", "exact")
     fig, axes = _figure(2, title="Computed torque with the true model: the error equation is "
-                        "linear and exact\nclaim: |e| < 1e-6 after 2.5 s")
+                        f"linear and exact\nclaim: |e| < {exact:g} after 2.5 s")
     _abs_error_panels(axes[:, 0], {"computed torque": claims.ct_exact()})
     for ax in axes[:, 0]:
-        ax.axhline(1e-6, color="C3", ls="--", label="1e-6")
+        ax.axhline(exact, color="C3", ls="--", label=f"{exact:g}")
         ax.axvline(2.5, color="0.5", ls=":")
     _legend(axes[0, 0])
     axes[-1, 0].set_xlabel("t [s]")
@@ -105,13 +108,14 @@ def ct_exact():
 def pd_integral():
     """PD leaves a steady gravity error on a set-point (> 0.05 rad); PID removes it (< 1e-3)."""
     runs = claims.pd_integral()
+    pd, pid = threshold("pd_integral", "pd_steady"), threshold("pd_integral", "pid_steady")
     fig, axes = _figure(2, title="Set-point (0.5, -0.3) against gravity: the integral term "
-                        "removes the steady error\nclaim: final |e| > 0.05 with PD, < 1e-3 with "
-                        "PID (Ki = 50)")
+                        f"removes the steady error\nclaim: final |e| > {pd:g} with PD, < {pid:g} "
+                        "with PID (Ki = 50)")
     _abs_error_panels(axes[:, 0], {"PD": runs["pd"], "PID": runs["pid"]})
     for ax in axes[:, 0]:
-        ax.axhline(0.05, color="C0", ls=":", label="0.05")
-        ax.axhline(1e-3, color="C1", ls=":", label="1e-3")
+        ax.axhline(pd, color="C0", ls=":", label=f"{pd:g}")
+        ax.axhline(pid, color="C1", ls=":", label=f"{pid:g}")
     _legend(axes[0, 0])
     axes[-1, 0].set_xlabel("t [s]")
     return fig
@@ -186,11 +190,13 @@ def ct_approx_bounded():
     """004 approximate computed torque: |e| < 0.02 after 1 s, but the error does not vanish
     (final-window RMS > 1e-3)."""
     _, traj = claims.experiment("ct_approx_bounded")
+    bound = threshold("ct_approx_bounded", "bounded")
     fig, axes = _figure(2, title="ct_approx_bounded (004): computed torque with wrong masses "
-                        "(0.85, 2.2)\nclaim: |e| < 0.02 after 1 s, RMS over 15-20 s > 1e-3")
+                        f"(0.85, 2.2)\nclaim: |e| < {bound:g} after 1 s, RMS over 15-20 s > "
+                        f"{threshold('ct_approx_bounded', 'not_vanishing'):g}")
     for i, ax in enumerate(axes[:, 0]):
         ax.plot(traj.t, traj["e"][:, i], lw=0.9, label=f"e{i + 1}")
-        ax.axhspan(-0.02, 0.02, color="C2", alpha=0.12, label="|e| < 0.02")
+        ax.axhspan(-bound, bound, color="C2", alpha=0.12, label=f"|e| < {bound:g}")
         ax.axvline(1.0, color="0.5", ls=":")
         ax.set_ylim(-0.04, 0.04)
         ax.set_ylabel(f"e{i + 1} [{ARM_UNITS['q']}]")
@@ -476,9 +482,10 @@ def flexlink_vibration():
     fig, axes = _figure(3, height=2.0, title="flexlink_vibration (000 singular perturbation)\n"
                         f"deflection energy over the run, nn / composite = "
                         f"{energy['nn'] / energy['nn_singular_perturbation']:.1f} "
-                        "(claim: >= 3)\n"
+                        f"({claimed('flexlink_vibration', 'energy')})\n"
                         f"RMS e over the final 5 s, composite / nn = "
-                        f"{final['nn_singular_perturbation'] / final['nn']:.2f} (claim: <= 1.5)")
+                        f"{final['nn_singular_perturbation'] / final['nn']:.2f} "
+                        f"({claimed('flexlink_vibration', 'tracking')})")
     for k, (name, traj) in enumerate(runs.items()):
         axes[0, 0].plot(traj.t, traj["tip_deflection"], lw=0.8, color=f"C{k}", label=name)
         axes[1, 0].semilogy(traj.t, np.maximum(traj["deflection_energy"], 1e-9), lw=0.8,
@@ -511,8 +518,8 @@ def lq_designs():
         gap = [max(abs(row["cost"] - optimum) / optimum, 1e-17) for row in rows]
         ax.semilogy([row["iteration"] for row in rows], gap, "o-", ms=2.5, lw=1,
                     color=f"C{k}", label=method)
-    for threshold in (1e-8, 1e-6):
-        ax.axhline(threshold, color="0.5", ls=":", lw=0.8)
+    for level in (1e-8, 1e-6):
+        ax.axhline(level, color="0.5", ls=":", lw=0.8)
     ax.set(xlabel="iteration", ylabel="|x0' P_i x0 - x0' P* x0| / x0' P* x0")
     ax.set_xscale("symlog", linthresh=10)
     _legend(ax)

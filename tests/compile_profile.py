@@ -1,7 +1,8 @@
 """Where the suite's time goes: a pytest plugin that records, per test, its wall seconds and
 JAX's compilation events in this process (tracing, lowering, XLA backend compile: count and
-seconds), Hydra's compositions (count and seconds) and the subprocesses it started. Enabled by ``NNFB_COMPILE_PROFILE=FOLDER`` (see
-``conftest.py``); each worker writes ``FOLDER/compiles-WORKER.json``, and
+seconds), Hydra's compositions (count and seconds) and the subprocesses it started. Enabled
+by ``NNFB_COMPILE_PROFILE=FOLDER`` (see ``conftest.py``); each worker writes
+``FOLDER/compiles-WORKER.json``, and
 
     python tests/compile_profile.py FOLDER
 

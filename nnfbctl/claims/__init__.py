@@ -1,11 +1,13 @@
 """The sources' claims as data.
 
 Each function here runs what one claim is checked on (an experiment file of ``experiments/``,
-or the components a claim test names) and returns its trajectories. The claim tests
-(``tests/test_claims_foundation.py``, ``tests/test_adaptive_robust.py``) assert on these
-trajectories and ``make figures`` (:mod:`nnfbctl.gallery`) draws them, so each figure in
-``docs/figures/`` shows exactly the data its test checks. Results are cached per process
-(several tests and figures share a run): treat them as read-only.
+or the components a claim names) and returns its trajectories. A claim is declared once
+(:mod:`nnfbctl.claims.declared`: what it runs, its quantities, thresholds and their origin, its
+figure) in a module of this package; ``tests/test_claims.py`` evaluates every declaration on
+these trajectories, the README's table is written from them (:mod:`nnfbctl.claims.table`) and
+``make figures`` (:mod:`nnfbctl.gallery`) draws the same runs, so each figure in
+``docs/figures/`` shows exactly the data its claim checks. Results are cached per process
+(several claims and figures share a run): treat them as read-only.
 """
 
 from functools import cache
@@ -62,19 +64,6 @@ def nn_weights():
 
     return simulate(TwoLinkArm.create(), LewisNN.create(20 * I2, 5 * I2), Sinusoid.lewis(),
                     t_final=60.0)
-
-
-@cache
-def ct_approx():
-    """004: computed torque with m1_hat = 0.85, m2_hat = 2.2, Kp = 100, Kv = 20, qd = sin t."""
-    from nnfbctl.controllers.classical.computed_torque import ComputedTorque
-    from nnfbctl.plants.twolink import TwoLinkArm
-    from nnfbctl.references.sinusoid import Sinusoid
-
-    plant = TwoLinkArm.create()
-    controller = ComputedTorque.approximate(plant, 100 * I2, 20 * I2, 5 * I2, m1_hat=0.85,
-                                            m2_hat=2.2)
-    return simulate(plant, controller, Sinusoid.create(), t_final=20.0)
 
 
 @cache
