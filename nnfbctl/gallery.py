@@ -358,7 +358,8 @@ def _actuator_compensation(experiment, compensator, title, joint, window):
     final = {k: np.sqrt(np.mean(v["e"][v.t >= 15.0] ** 2, axis=0)) for k, v in runs.items()}
     ratio = final["PD"] / final[compensator]
     fig, axes = _figure(3, title=f"{title}\nfinal-5-s RMS error PD / {compensator} = "
-                        f"{ratio[0]:.1f}, {ratio[1]:.1f} (claim: >= 3)")
+                        f"{ratio[0]:.1f}, {ratio[1]:.1f} "
+                        f"({claimed(experiment, 'pd_over_compensated')})")
     pd = runs["PD"]
     shown = (pd.t >= window[0]) & (pd.t <= window[1])
     for name, label in (("actuator_in", "PD command"), ("actuator_out", "applied")):
