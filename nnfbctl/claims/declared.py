@@ -61,7 +61,8 @@ class Measured:
         return self.check.holds(self.value)
 
     def __str__(self):
-        value = np.round(np.asarray(self.value, dtype=float), 6).tolist()
+        value = np.array2string(np.asarray(self.value, dtype=float), separator=", ",
+                                formatter={"float_kind": lambda v: f"{v:.4g}"})
         return (f"{self.key}: {self.check.quantity} = {value}, claimed "
                 f"{self.check.relation} {self.check.threshold:g}")
 
