@@ -126,13 +126,14 @@ def feedback_linearization():
     traj, kv = claims.feedback_linearization(), claims.FEEDBACK_LINEARIZATION_KV
     r = traj["r"][:, 0]
     exact = r[0] * np.exp(-kv * traj.t)
+    tolerance = threshold("feedback_linearization", "exponential")
     fig, axes = _figure(2, title=f"Feedback linearization of linear2 (Kv = {kv:g}): "
-                        "r(t) = r(0) exp(-Kv t)\nclaim: equal to 1e-9")
+                        f"r(t) = r(0) exp(-Kv t)\nclaim: equal to {tolerance:g}")
     axes[0, 0].plot(traj.t, r, label="r (simulated)")
     axes[0, 0].plot(traj.t, exact, "--", label="r(0) exp(-Kv t)")
     axes[0, 0].set_ylabel("r [a.u.]")
     axes[1, 0].semilogy(traj.t, np.maximum(np.abs(r - exact), 1e-18), label="|difference|")
-    axes[1, 0].axhline(1e-9, color="C3", ls="--", label="1e-9")
+    axes[1, 0].axhline(tolerance, color="C3", ls="--", label=f"{tolerance:g}")
     axes[1, 0].set_ylabel("|r - exact|")
     for ax in axes[:, 0]:
         _legend(ax)
@@ -144,14 +145,16 @@ def adaptive_masses():
     """000 Fig. 3.4.3: Slotine-Li from m_hat = 0: errors -> 0, m_hat within 1 % of the truth by
     10 s, Lyapunov function non-increasing."""
     _, traj = claims.experiment("adaptive_masses")
+    converged = threshold("adaptive_masses", "converged")
     fig, axes = _figure(3, title="adaptive_masses (000 Fig. 3.4.3): Slotine-Li from m_hat = 0"
-                        "\nclaim: m_hat within 1 % of (0.8, 2.3) by 10 s, |e| < 1e-6 after 15 s,"
-                        " V non-increasing")
+                        "\nclaim: m_hat within "
+                        f"{100 * threshold('adaptive_masses', 'masses'):g} % of (0.8, 2.3) by "
+                        f"10 s, |e| < {converged:g} after 15 s, V non-increasing")
     for i in range(2):
         axes[0, 0].semilogy(traj.t, np.maximum(np.abs(traj["e"][:, i]), 1e-16), lw=1,
                             label=f"|e{i + 1}|")
     axes[0, 0].set_ylabel(f"|e| [{ARM_UNITS['q']}]")
-    axes[0, 0].axhline(1e-6, color="C3", ls="--", label="1e-6")
+    axes[0, 0].axhline(converged, color="C3", ls="--", label=f"{converged:g}")
     _estimates(axes[1, 0], traj)
     axes[1, 0].axvline(10, color="0.5", ls=":", label="t = 10 s")
     axes[2, 0].semilogy(traj.t, traj["lyapunov"], label="V")
@@ -167,18 +170,22 @@ def adaptive_no_pe():
     0 and the estimates stop short of the truth; with qd = sin t the PE level stays > 1."""
     _, no_pe = claims.experiment("adaptive_no_pe")
     _, pe = claims.experiment("adaptive_masses")
+    converged, excited = (threshold("adaptive_no_pe", key)
+                          for key in ("converged", "pe_with_sinusoids"))
     fig, axes = _figure(3, title="adaptive_no_pe (004): a set-point is not persistently "
-                        "exciting\nclaim: |e| < 1e-6 after 15 s, estimates > 20 % off, PE level"
-                        " < 1e-6 (> 1 with qd = sin t)")
+                        f"exciting\nclaim: |e| < {converged:g} after 15 s, estimates > "
+                        f"{100 * threshold('adaptive_no_pe', 'not_identified'):g} % off, PE "
+                        f"level < {threshold('adaptive_no_pe', 'pe_vanishes'):g} (> {excited:g}"
+                        " with qd = sin t)")
     axes[0, 0].semilogy(no_pe.t, np.maximum(np.linalg.norm(no_pe["e"], axis=1), 1e-16),
                         label="||e||, set-point")
-    axes[0, 0].axhline(1e-6, color="C3", ls="--", label="1e-6")
+    axes[0, 0].axhline(converged, color="C3", ls="--", label=f"{converged:g}")
     axes[0, 0].set_ylabel(f"||e|| [{ARM_UNITS['q']}]")
     _estimates(axes[1, 0], no_pe)
     axes[2, 0].plot(no_pe.t, no_pe["pe_level"], label="set-point (adaptive_no_pe)")
     axes[2, 0].plot(pe.t, pe["pe_level"], label="qd = sin t (adaptive_masses)")
     axes[2, 0].set_yscale("symlog", linthresh=1e-6)
-    axes[2, 0].axhline(1.0, color="C3", ls=":", label="1")
+    axes[2, 0].axhline(excited, color="C3", ls=":", label=f"{excited:g}")
     axes[2, 0].set_ylabel("PE level")
     for ax in axes[:, 0]:
         _legend(ax)
@@ -213,7 +220,8 @@ def adaptive_ct_craig():
     starts = np.arange(0, 30, 5)
     peaks = [np.max(np.abs(e[(t >= a) & (t < a + 5)])) for a in starts]
     fig, axes = _figure(3, title="adaptive_ct_craig (004, Craig 1985): estimates kept in "
-                        "[0.1, 10] kg\nclaim: max |e| falls every 5-s window (last < 2 % of the "
+                        "[0.1, 10] kg\nclaim: max |e| falls every 5-s window (last < "
+                        f"{100 * threshold('adaptive_ct_craig', 'converges'):g} % of the "
                         "first), estimates in the box")
     axes[0, 0].semilogy(t, np.maximum(np.abs(e).max(axis=1), 1e-16), lw=0.8, label="max_i |e_i|")
     axes[0, 0].hlines(peaks, starts, starts + 5, color="C3", lw=2, label="window max")
@@ -231,16 +239,17 @@ def adaptive_ct_craig():
 def robust_band():
     """000 Fig. 3.4.6: after the transient the robust controller keeps ||r|| under 2 eps and
     its RMS above eps / 10 (the arm, robust_band, and linear2, linear_robust)."""
+    band, floor = (threshold("robust_band", key) for key in ("band", "not_vanishing"))
     fig, axes = _figure(2, title="robust_band, linear_robust (000 Fig. 3.4.6): r stays in a "
-                        "band of size eps\nclaim: after 2 s, ||r|| <= 2 eps and RMS ||r|| >= "
-                        "eps / 10")
+                        f"band of size eps\nclaim: after 2 s, ||r|| <= {band:g} eps and RMS "
+                        f"||r|| >= {floor:g} eps")
     for ax, (name, unit) in zip(axes[:, 0], (("robust_band", ARM_UNITS["qdot"]),
                                              ("linear_robust", "a.u."))):
         setup, traj = claims.experiment(name)
         eps = float(setup.controller.eps)
         ax.plot(traj.t, np.linalg.norm(traj["r"], axis=1), lw=0.9, label=f"||r||, {name}")
-        ax.axhline(2 * eps, color="C3", ls="--", label="2 eps")
-        ax.axhline(eps / 10, color="C2", ls=":", label="eps / 10")
+        ax.axhline(band * eps, color="C3", ls="--", label=f"{band:g} eps")
+        ax.axhline(floor * eps, color="C2", ls=":", label=f"{floor:g} eps")
         ax.axvline(2.0, color="0.5", ls=":")
         ax.set_ylim(0, 4 * eps)
         ax.set_ylabel(f"||r|| [{unit}]")
@@ -253,11 +262,14 @@ def linear_adaptive():
     """000 Example 1: on yddot + 3 ydot + 5 y = u the LIP adaptive law recovers W = (3, 5) and
     r -> 0."""
     _, traj = claims.experiment("linear_adaptive")
+    converged = threshold("linear_adaptive", "converged")
     fig, axes = _figure(2, title="linear_adaptive (000 Example 1): W_hat -> (3, 5)\nclaim: "
-                        "a1_hat within 0.03 of 3, a2_hat within 0.05 of 5, |r| < 1e-3 after 15 s")
+                        f"a1_hat within {threshold('linear_adaptive', 'a1'):g} of 3, a2_hat "
+                        f"within {threshold('linear_adaptive', 'a2'):g} of 5, |r| < "
+                        f"{converged:g} after 15 s")
     _estimates(axes[0, 0], traj, ("a1_hat", "a2_hat"), {"a1_hat": 3.0, "a2_hat": 5.0}, unit="")
     axes[1, 0].semilogy(traj.t, np.maximum(np.abs(traj["r"][:, 0]), 1e-16), label="|r|")
-    axes[1, 0].axhline(1e-3, color="C3", ls="--", label="1e-3")
+    axes[1, 0].axhline(converged, color="C3", ls="--", label=f"{converged:g}")
     axes[1, 0].set_ylabel("|r| [a.u.]")
     for ax in axes[:, 0]:
         _legend(ax)
@@ -273,7 +285,9 @@ def modeling_error_vs_adaptive():
     ratio = rms["slotine_li"] / rms["modeling_error"]
     fig, axes = _figure(3, title="modeling_error_vs_adaptive (003 Fig. 5)\nRMS error "
                         f"slotine_li / modeling_error = {ratio[0]:.1f}, {ratio[1]:.1f} "
-                        "(claim: >= 1); both m_hat within 1 %")
+                        f"(claim: >= {1 / threshold('modeling_error_vs_adaptive', 'no_larger'):g});"
+                        " both m_hat within "
+                        f"{100 * threshold('modeling_error_vs_adaptive', 'masses'):g} %")
     _abs_error_panels(axes[:2, 0], {k: traj for k, (_, traj) in runs.items()})
     for k, (name, (_, traj)) in enumerate(runs.items()):
         for j, mass in enumerate(("m1_hat", "m2_hat")):
@@ -294,13 +308,15 @@ def adaptive_robust_friction():
     runs = claims.adaptive_robust_friction()
     setup = runs["adaptive_robust"][0]
     eps = float(setup.controller.eps)
+    band = threshold("adaptive_robust_friction", "band")
     fig, axes = _figure(1, height=3.2, title="Adaptive plus robust (000) against unmodelled "
-                        "Coulomb friction\nclaim: after 10 s, ||r|| <= 2 eps and RMS below half "
-                        "the adaptive law's alone")
+                        f"Coulomb friction\nclaim: after 10 s, ||r|| <= {band:g} eps and RMS "
+                        f"below {threshold('adaptive_robust_friction', 'better'):g} of the "
+                        "adaptive law's alone")
     ax = axes[0, 0]
     for name, (_, traj) in runs.items():
         ax.semilogy(traj.t, np.linalg.norm(traj["r"], axis=1), lw=0.9, label=name)
-    ax.axhline(2 * eps, color="C3", ls="--", label="2 eps")
+    ax.axhline(band * eps, color="C3", ls="--", label=f"{band:g} eps")
     ax.axvline(10, color="0.5", ls=":")
     ax.set_ylabel(f"||r|| [{ARM_UNITS['qdot']}]")
     ax.set_xlabel("t [s]")
