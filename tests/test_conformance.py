@@ -250,7 +250,7 @@ def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actua
 RUN_BY_THEIR_CLAIM = {("twolink", "anfis", "none"): pytest.mark.full(
     "anfis's batched run compiles for 15-25 s (the rest of the walk, 1-5 s each); make test "
     "runs anfis in its claim "
-    "(test_claims_fuzzy.py::test_anfis_recovers_from_the_load_change_that_computed_torque_does_not)"
+    "(test_claims.py::test_claim_holds[anfis_load_change])"
     " and batches it at one stage here")}
 
 

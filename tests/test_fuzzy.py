@@ -1,0 +1,99 @@
+"""Fuzzy and neuro-fuzzy controllers (CATALOG 3.4 ``fuzzy``, ``fuzzy_elastic``, ``anfis``,
+the fuzzy-logic critic): the shared fuzzy pieces against independent formulas, and their
+refusals (their claims: ``nnfbctl/claims/fuzzy.py``)."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from conftest import nnfb
+from test_reliability_input import assert_refused
+
+from nnfbctl.config.build import build
+from nnfbctl.config.compose import compose
+from nnfbctl.errors import ConfigError
+from nnfbctl.fuzzy_systems.membership import bell, elastic, gaussian
+from nnfbctl.fuzzy_systems.rules import RuleGrid
+
+# --- the shared pieces ---------------------------------------------------------------------
+
+def test_membership_functions_match_their_formulas():
+    z = np.array([0.3, -1.2])
+    a, b, c = np.array([[0.7, 2.0]] * 2), np.array([[0.0, 0.5]] * 2), np.array([[1.5, 0.4]] * 2)
+    d = z[:, None] - b
+    np.testing.assert_allclose(gaussian(z, a, b), np.exp(-(a * d) ** 2), rtol=1e-14)
+    np.testing.assert_allclose(
+        elastic(z, a, b, c), (np.cos(a * d) ** 2 / (1 + (a * d) ** 2)) ** (c**2), rtol=1e-12)
+    np.testing.assert_allclose(bell(z, a, c, b), 1 / (1 + np.abs(d / a) ** (2 * c)), rtol=1e-12)
+
+
+def test_elastic_and_bell_derivatives_stay_finite_where_the_base_vanishes():
+    """At a zero of cos^2 (elastic) and at a bell's centre the power's derivatives are finite."""
+    a = jnp.array([[jnp.pi / 2]])
+    grads = jax.grad(lambda p: jnp.sum(elastic(jnp.array([1.0]), *p)))(
+        (a, jnp.zeros((1, 1)), jnp.ones((1, 1))))
+    grads += jax.grad(lambda p: jnp.sum(bell(jnp.array([0.2]), *p)))(
+        (jnp.ones((1, 1)), 2 * jnp.ones((1, 1)), jnp.full((1, 1), 0.2)))
+    assert all(np.all(np.isfinite(g)) for g in grads)
+
+
+def test_rule_grid_basis_is_the_normalized_product_of_every_inputs_sets():
+    grid, params = RuleGrid.create("rules", {"q": {"sets": 3, "range": [-1, 1]},
+                                             "qdot": {"sets": 2, "range": [-2, 2]}}, 2,
+                                   "gaussian")
+    assert grid.n_rules == 3**2 * 2**2
+    inputs = {"q": jnp.array([0.2, -0.7]), "qdot": jnp.array([1.1, 0.3])}
+    Phi = np.asarray(grid.basis(inputs, params))
+    mu = [np.exp(-(params["a"][s][j] * (float(inputs[s][j]) - params["b"][s][j])) ** 2)
+          for s in ("q", "qdot") for j in range(2)]
+    strength = np.einsum("i,j,k,l->ijkl", *mu).reshape(-1)
+    np.testing.assert_allclose(Phi, strength / strength.sum(), rtol=1e-12)
+    assert Phi.sum() == pytest.approx(1.0)
+
+
+# --- refusals ------------------------------------------------------------------------------
+
+REFUSALS = [
+    (("controller=fuzzy", "controller.rules.q.sets=0"),
+     "controller.rules.q.sets: must be an integer >= 1"),
+    (("controller=fuzzy", "+controller.rules.x={sets: 2}"),
+     "controller.rules.x: not a signal; allowed: e, edot, r, q"),
+    (("controller=fuzzy", "controller.rules.q.sets=30"),
+     "controller.rules: the grid would have 8100 rules"),
+    (("controller=fuzzy_elastic", "controller.bound_ratio=0.5"),
+     "controller.bound_ratio: must be >= 1, got 0.5"),
+    (("controller=fuzzy_elastic", "controller.Kc=-1"), "controller.Kc: must be > 0"),
+    (("controller=anfis", "controller.inertia=-1"),
+     "controller.inertia: must be symmetric positive definite"),
+    (("controller=anfis", "controller.velocity_rules.qdot.range=[1,-1]"),
+     "controller.velocity_rules.qdot.range: must be [low, high] with low < high"),
+    (("controller=fuzzy_critic", "controller.alpha=0"), "controller.alpha: must be > 0"),
+]
+
+
+@pytest.mark.parametrize("overrides, message", REFUSALS)
+def test_bad_constants_are_refused_naming_the_key(overrides, message):
+    with pytest.raises(ConfigError) as err:
+        build(compose(list(overrides)))
+    assert str(err.value).startswith(message), str(err.value)
+
+
+@pytest.mark.parametrize("index", [0, 3, 5, 7])  # one per controller, through the command line
+def test_bad_constants_are_refused_by_the_command_in_one_line(tmp_path, index):
+    overrides, message = REFUSALS[index]
+    assert_refused(nnfb("run", *overrides, cwd=tmp_path), tmp_path, message)
+
+
+def test_nnfb_list_describes_the_fuzzy_controllers(tmp_path):
+    out = nnfb("list", "controller", cwd=tmp_path).stdout
+    lines = {line.split()[0]: line for line in out.splitlines()[1:] if line.strip()}
+    assert "Gaussian sets" in lines["fuzzy"]
+    assert "elastic" in lines["fuzzy_elastic"].lower()
+    assert "Takagi-Sugeno" in lines["anfis"]
+    assert "critic" in lines["fuzzy_critic"]
+
+
+def test_fuzzy_controllers_run_on_a_one_joint_plant():
+    """The rule grid follows the plant: on ``lagrange1`` (1 DOF) 3 x 3 sets give 9 rules."""
+    setup = build(compose(["plant=lagrange1", "controller=fuzzy"]))
+    assert setup.controller.grid.n_rules == 9
