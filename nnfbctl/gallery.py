@@ -443,6 +443,10 @@ def nn_family():
     for i in range(2):
         bars.bar(x + (i - 0.5) * 0.4, [v[i] for v in final.values()], 0.4, label=f"joint {i + 1}",
                  color=f"C{i}", alpha=0.8)
+    factor = threshold("nn_family_over_pd", "pd_over")
+    for i in range(2):
+        bars.axhline(final["pd"][i] / factor, color=f"C{i}", ls="--", lw=0.8,
+                     label=f"PD's / {factor:g}, joint {i + 1} (claim: below)")
     bars.set_yscale("log")
     bars.set_xticks(x, list(final), rotation=40, ha="right", fontsize=8)
     bars.set(ylabel=f"RMS e, final 5 s [{ARM_UNITS['q']}]")

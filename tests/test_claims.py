@@ -31,7 +31,8 @@ def test_every_claim_names_what_it_runs_its_source_and_its_figure():
     for name, claim in CLAIMS.items():
         kind, _, target = claim.runs.partition("=")
         if kind == "experiment":
-            assert (EXPERIMENTS_DIR / f"{target}.yaml").is_file(), (name, claim.runs)
+            experiment = target.split()[0]  # NAME [overrides]
+            assert (EXPERIMENTS_DIR / f"{experiment}.yaml").is_file(), (name, claim.runs)
         else:
             assert callable(getattr(claims, claim.runs.removeprefix("claims."))), name
         document = re.match(r"\d{3}\b", claim.source)
