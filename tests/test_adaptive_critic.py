@@ -5,10 +5,8 @@ example (the critic learns the CARE solution), and its refusals."""
 import jax.numpy as jnp
 import numpy as np
 import pytest
-import scipy.linalg
 from conftest import nnfb
 
-from nnfbctl import claims
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.optimal.adaptive_critic import AdaptiveCritic
@@ -52,51 +50,6 @@ def test_rates_are_the_tuning_laws():
     _, _, after = critic.control(2.0, plant.true_measurement(jnp.asarray(x)), None,
                                  {"critic": jnp.asarray(W1), "actor": jnp.asarray(W2)})
     np.testing.assert_array_equal(after["probing"], 0.0)  # the noise has ended
-
-
-def care_weights(setup):
-    """``[P11, 2 P12, P22]`` of scipy's CARE solution for the experiment's plant and weights,
-    and the LQR gain ``R^-1 B^T P``."""
-    A, B = np.asarray(setup.plant.A), np.asarray(setup.plant.B)
-    Q, R = np.asarray(setup.controller.Q), np.asarray(setup.controller.R)
-    P = scipy.linalg.solve_continuous_are(A, B, Q, R)
-    return np.array([P[0, 0], 2 * P[0, 1], P[1, 1]]), np.linalg.solve(R, B.T @ P)
-
-
-def value_matrix(w):
-    return np.array([[w[0], w[1] / 2], [w[1] / 2, w[2]]])
-
-
-@pytest.mark.slow
-def test_critic_learns_the_care_solution_and_the_state_comes_to_rest():
-    """CATALOG 3.5 (001; Vamvoudakis and Lewis 2010, linear example), experiment
-    adaptive_critic_lqr: the final critic weights are scipy's ``[P11, 2 P12, P22]`` within
-    0.5 % (relative, in norm), the actor's gain ``R^-1 B^T P_actor`` the LQR gain within 1 %;
-    the state, excited while the probing noise lasts (|x| > 0.1), is below 1e-4 from 5 s
-    after it ends."""
-    setup, traj = claims.experiment("adaptive_critic_lqr")
-    assert traj.status == "ok"
-    w_star, K_star = care_weights(setup)
-    W1, W2 = traj["W_critic_hat"][-1], traj["W_actor_hat"][-1]
-    assert np.linalg.norm(W1 - w_star) <= 5e-3 * np.linalg.norm(w_star), (W1, w_star)
-    R, B = np.asarray(setup.controller.R), np.asarray(setup.plant.B)
-    K_actor = np.linalg.solve(R, B.T @ value_matrix(W2))
-    assert np.linalg.norm(K_actor - K_star) <= 1e-2 * np.linalg.norm(K_star), (K_actor, K_star)
-    end = float(setup.controller.probing_end)
-    x_norm = np.linalg.norm(traj["x"], axis=1)
-    assert x_norm[traj.t < end].max() > 0.1
-    assert x_norm[traj.t >= end + 5.0].max() < 1e-4
-
-
-@pytest.mark.slow
-def test_without_probing_the_critic_does_not_learn_the_care_solution():
-    """The same run with ``probing_amplitude=0``: the state decays along one trajectory, the
-    critic's regressor is not persistently exciting, and its weights stay more than 30 % away
-    from the CARE solution's."""
-    setup, traj = claims.experiment("adaptive_critic_lqr", "controller.probing_amplitude=0")
-    w_star, _ = care_weights(setup)
-    W1 = traj["W_critic_hat"][-1]
-    assert np.linalg.norm(W1 - w_star) > 0.3 * np.linalg.norm(w_star), W1
 
 
 @pytest.mark.parametrize("overrides, message", [

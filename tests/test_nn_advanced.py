@@ -1,6 +1,6 @@
-"""Claims of the HJB-optimal, output-feedback (observer), force and digital NN controllers
-(issue 11 parts 7-10; CATALOG 3.4), each on simulated data with its threshold, and the checks
-of their constants."""
+"""The HJB-optimal, output-feedback (observer), force and digital NN controllers (CATALOG 3.4):
+their design equations, logged signals and closed loops against independent formulas, and the
+checks of their constants (their claims: ``nnfbctl/claims/networks_advanced.py``)."""
 
 import numpy as np
 import pytest
@@ -8,20 +8,12 @@ from conftest import nnfb
 from test_reliability_input import assert_refused
 
 from nnfbctl import claims
+from nnfbctl.claims.networks_advanced import narendra_f
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.nn.hjb_nn import hjb_design
 from nnfbctl.errors import ConfigError
 from nnfbctl.plants.twolink import TwoLinkModel
-
-
-def rms(x):
-    return np.sqrt(np.mean(np.square(x), axis=0))
-
-
-def window(traj, start, end=np.inf):
-    return (traj.t >= start) & (traj.t < end)
-
 
 # --- hjb_nn (002 eqs. 49-56) ---------------------------------------------------------------
 
@@ -51,20 +43,6 @@ def test_hjb_value_function_is_z_P_z_over_2():
     expected = [0.5 * (e @ e + r @ np.asarray(model.M(q)) @ r)
                 for q, e, r in zip(traj["q"], traj["e"], traj["r"])]
     np.testing.assert_allclose(traj["value_function"], expected, rtol=1e-10)
-
-
-def test_hjb_value_function_falls_to_a_small_neighbourhood():
-    """002 eqs. 49-56 (the value function is a Lyapunov function of the closed loop), experiment
-    ``hjb_value`` (Q11 = 10, Q12 = -1, Q22 = 20, 20 s): after the transient (t >= 5 s) the
-    value never exceeds 15 % of its initial value, its mean over the final 5 s is below 3 % of
-    it, and it does not grow (maximum over 15-20 s at most 1.1 x that over 5-10 s)."""
-    _, traj = claims.experiment("hjb_value")
-    value = traj["value_function"]
-    v0 = value[0]
-    assert v0 > 1.0  # the reference starts away from the arm: there is a transient
-    assert value[window(traj, 5.0)].max() < 0.15 * v0
-    assert value[window(traj, 15.0)].mean() < 0.03 * v0
-    assert value[window(traj, 15.0)].max() <= 1.1 * value[window(traj, 5.0, 10.0)].max()
 
 
 @pytest.mark.parametrize("override, fragment", [
@@ -99,25 +77,6 @@ def test_observer_reads_only_q():
     assert setup.plant.measure(0.0, setup.plant.initial_state()).qdot is None
 
 
-@pytest.mark.slow
-def test_observer_velocity_error_settles_and_tracking_near_full_state():
-    """002 eqs. 37-41, experiment ``nn_observer_tracking`` (only q measured, 20 s): the velocity
-    estimation error qdot - qdot_hat stays within 0.06 rad/s per joint over the final 5 s
-    (under a tenth of the joints' RMS speed there) after a transient at least twice as large,
-    and the final-5-s RMS tracking error is within 1.3 x that of full-state nn (002 Table 1)
-    on the same task."""
-    _, traj = claims.experiment("nn_observer_tracking")
-    final = window(traj, 15.0)
-    error = np.abs(traj["qdot_error"])
-    assert np.all(error[final].max(axis=0) < 0.06), error[final].max(axis=0)
-    assert np.all(error[final].max(axis=0) < 0.1 * rms(traj["qdot"][final]))
-    assert error[window(traj, 0.0, 5.0)].max() > 2 * error[final].max()
-    nn = claims.nn_vs_pd()["nn"]
-    full_state = rms(nn["e"][nn.t >= 15.0])
-    assert np.all(rms(traj["e"][final]) <= 1.3 * full_state), (rms(traj["e"][final]),
-                                                               full_state)
-
-
 # --- nn_discrete (002 Table 3) -------------------------------------------------------------
 
 def test_discrete_weights_change_only_at_samples():
@@ -132,27 +91,6 @@ def test_discrete_weights_change_only_at_samples():
         changed = np.any(np.diff(values, axis=0) != 0, axis=1)
         assert changed.sum() >= 30, name  # 40 samples in 0.2 s: it does learn
         assert np.all((steps[changed] - lag) % 5 == 0), name
-
-
-@pytest.mark.slow
-def test_discrete_matches_continuous_at_small_T_and_error_grows_with_T():
-    """002 Table 3, experiment ``nn_discrete_T`` (Kv = 20, Lam = 5, 20 s): at T = 1 ms with
-    the learning rate of nn (F = 50) the final-5-s RMS error of each joint is within 1.35 x
-    the continuous nn's (002 Table 1, the same task); with F = 20 (the sweep's) the error at
-    T = 25 ms is larger than at 1 ms, and at T = 30 ms the loop diverges (the largest T found
-    stable is 25 ms)."""
-    _, like_nn = claims.experiment("nn_discrete_T", "controller.T=0.001", "controller.F=50")
-    _, small = claims.experiment("nn_discrete_T", "controller.T=0.001")
-    _, large = claims.experiment("nn_discrete_T", "controller.T=0.025")
-    _, unstable = claims.experiment("nn_discrete_T", "controller.T=0.03")
-    nn = claims.nn_vs_pd()["nn"]
-    continuous = rms(nn["e"][nn.t >= 15.0])
-    at_small, at_large = rms(small["e"][small.t >= 15.0]), rms(large["e"][large.t >= 15.0])
-    assert like_nn.status == small.status == large.status == "ok"
-    at_small_like_nn = rms(like_nn["e"][like_nn.t >= 15.0])
-    assert np.all(at_small_like_nn <= 1.35 * continuous), (at_small_like_nn, continuous)
-    assert np.linalg.norm(at_large) > np.linalg.norm(at_small)
-    assert unstable.status == "diverged"
 
 
 @pytest.mark.parametrize("overrides, fragment", [
@@ -176,11 +114,6 @@ def test_discrete_refused_on_the_command_line(tmp_path):
 
 # --- nn_discrete_dt on a discrete-time plant (002 Table 3; Jagannathan and Lewis 1996) ------
 
-def narendra_f(y, y_prev, c=2.5):
-    """Narendra and Parthasarathy (1990), Example 2: y_k+1 = f(y_k, y_k-1) + u_k."""
-    return y * y_prev * (y + c) / (1 + y**2 + y_prev**2)
-
-
 def test_discrete_time_loop_is_the_sources_closed_loop():
     """Experiment ``nn_discrete_narendra`` (qd_k = sin(0.1 k), kv = 0.1, lam = 0.5), every
     step: the logged r is e_k + lam e_k-1 from the outputs and the reference, and the next one
@@ -194,28 +127,6 @@ def test_discrete_time_loop_is_the_sources_closed_loop():
     f = narendra_f(y, y_prev)
     np.testing.assert_allclose(r[1:], 0.1 * r[:-1] + traj["f_hat"][:-1, 0] - f[:-1], atol=1e-12)
     assert np.abs(traj["f_hat"]).max() > 0.1  # it learns
-
-
-@pytest.mark.slow
-def test_discrete_time_nn_tracks_over_ten_times_better_than_without_learning():
-    """Experiment ``nn_discrete_narendra`` (2000 steps): over the final 500 steps the RMS
-    tracking error is at least 10x smaller than with the learning off (``controller.a1=0``,
-    f_hat = 0: the rest of the law alone), |e| < 0.35 after step 20 (without learning it
-    exceeds 1), the net's f_hat is within a quarter of f's RMS of f (without learning: all of
-    it), ||W|| plateaus (its maximum over the final 500 steps within 5 % of that over steps
-    500-1500) and ||V|| never exceeds its initial value."""
-    (_, on), (_, off) = claims.nn_discrete_narendra().values()
-    final_on, final_off = window(on, 1500), window(off, 1500)
-    assert 10 * rms(on["e"][final_on]) <= rms(off["e"][final_off]), (
-        rms(on["e"][final_on]), rms(off["e"][final_off]))
-    assert np.abs(on["e"][window(on, 20)]).max() < 0.35
-    assert np.abs(off["e"][window(off, 20)]).max() > 1
-    f = narendra_f(on["q"][:, 0], on["q_prev"][:, 0])
-    assert rms(on["f_hat"][final_on, 0] - f[final_on]) <= 0.25 * rms(f[final_on])
-    W, V = on["W_norm"], on["V_norm"]
-    middle = W[window(on, 500, 1500)].max()
-    assert abs(W[final_on].max() - middle) <= 0.05 * middle
-    assert V.max() <= V[0]
 
 
 @pytest.mark.parametrize("overrides, message", [
@@ -276,26 +187,6 @@ def test_surface_contact_force_satisfies_the_constraint():
     m = plant.model
     np.testing.assert_allclose(m.M(q) @ qddot + m.Vm(q, qdot) @ qdot + m.G(q),
                                tau + J * lam, atol=1e-10)
-
-
-@pytest.mark.slow
-def test_force_position_errors_settle_and_the_constraint_holds():
-    """002 Table 4, experiment ``nn_force_surface`` (wall x = 1.2, yd = sin t, lambda_d = 10 N,
-    Kf = 20, 10 s): over the final 5 s the tangential error |yd - y| stays below 0.03 m and
-    the force error |lambda - lambda_d| below 1 N (10 % of lambda_d), both after a first second
-    at least twice as large; the constraint drift |phi(q)| stays below 1e-9 m and halves at
-    least 4 times over when dt is halved (RK4: the drift is integration error, not model)."""
-    _, traj = claims.experiment("nn_force_surface")
-    final, first = window(traj, 5.0), window(traj, 0.0, 1.0)
-    e = np.abs(traj["e"][:, 0])
-    force_error = np.abs(traj["contact_force"] - 10.0)
-    assert e[final].max() < 0.03 and e[first].max() > 2 * e[final].max()
-    assert force_error[final].max() < 1.0
-    assert force_error[first].max() > 2 * force_error[final].max()
-    drift = np.abs(traj["constraint_drift"]).max()
-    assert drift < 1e-9
-    _, finer = claims.experiment("nn_force_surface", "sim.dt=0.0005", "record.every=20")
-    assert np.abs(finer["constraint_drift"]).max() < drift / 4
 
 
 @pytest.mark.parametrize("overrides, fragment", [
