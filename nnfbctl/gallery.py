@@ -2,11 +2,11 @@
 
     python -m nnfbctl.gallery [FOLDER] [NAME ...]
 
-Every figure is drawn from the data its claim test checks: the functions of
-:mod:`nnfbctl.claims` (the tests call the same functions), and for ``tune_pd_optuna`` the sweep
-folder of the experiment, read as its test reads it (``summary.parquet`` and Optuna's
-``optimization_results.yaml``). Each figure marks the claim's thresholds.
-"""
+Every figure is drawn from the runs its claim measures: the functions of :mod:`nnfbctl.claims`
+and its experiment files (the claims call the same, cached per process), and for
+``tune_pd_optuna`` the sweep folder of the experiment, read as ``tests/test_sweeps.py`` reads
+it (``summary.parquet`` and Optuna's ``optimization_results.yaml``). The thresholds a figure
+marks come from its claim's declaration (:mod:`nnfbctl.claims.declared`)."""
 
 import subprocess
 import sys
