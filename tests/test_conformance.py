@@ -215,11 +215,19 @@ def first_cases():
 FULL = first_cases()
 
 
+def three_setups(plant, controller, actuator):
+    """The pair built with Kv = 20, 25 and 30 (members that differ)."""
+    return [build(pair_with_gain(plant, controller, actuator, kv)) for kv in (20, 25, 30)]
+
+
+def run_batch(setups):
+    return simulate_batch([s.plant for s in setups], [s.controller for s in setups],
+                          [s.reference for s in setups], **short(setups[0]))
+
+
 def batch_of_three(plant, controller, actuator):
-    setups = [build(pair_with_gain(plant, controller, actuator, kv)) for kv in (20, 25, 30)]
-    batch = simulate_batch([s.plant for s in setups], [s.controller for s in setups],
-                           [s.reference for s in setups], **short(setups[0]))
-    return setups, batch
+    setups = three_setups(plant, controller, actuator)
+    return setups, run_batch(setups)
 
 
 FULL_MATRIX = pytest.mark.full("the whole pair matrix as runs: make test builds every pair and "
@@ -233,7 +241,12 @@ FULL_MATRIX = pytest.mark.full("the whole pair matrix as runs: make test builds 
 def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actuator):
     """Every pair builds; its right-hand side has the state's structure and shapes, and the
     signals it logs carry the roles the pair declares (traced, not compiled)."""
-    setup = build(pair_with_gain(plant, controller, actuator))
+    assert_shapes_and_roles(build(pair_with_gain(plant, controller, actuator)), controller)
+
+
+def assert_shapes_and_roles(setup, controller):
+    """The right-hand side of ``setup``'s closed loop has its state's structure and shapes and
+    logs the roles the pair declares (traced, not compiled); ``controller``: its option name."""
     components = (setup.plant, setup.controller, setup.reference)
     state = jax.eval_shape(closed_loop.initial_state, setup.plant, setup.controller)
     rate, logged = jax.eval_shape(closed_loop.stage, components, 0.0, state)
@@ -261,12 +274,16 @@ def test_pair_builds_and_runs_batched(plant, controller, actuator):
     """A short batched run of 3 members stays finite and logs the declared roles (in make test
     for each component with its first partner, the whole matrix in make test-full)."""
     setups, batch = batch_of_three(plant, controller, actuator)
-    setup = setups[0]
+    assert_batch_runs(setups, batch, controller, (plant, controller) in DIVERGES)
+
+
+def assert_batch_runs(setups, batch, controller, diverges=False):
+    """Every member of ``batch`` (of ``setups``) finite, with the declared roles."""
     for member in batch:
-        assert member.status == ("diverged" if (plant, controller) in DIVERGES else "ok")
+        assert member.status == ("diverged" if diverges else "ok")
         assert all(np.all(np.isfinite(v)) for v in member.signals.values())
         assert set(member.roles.values()) - {"actuator", "controller", "diagnostic"} == (
-            declared_roles(setup, controller))
+            declared_roles(setups[0], controller))
 
 
 def scaled(controller, scale):
@@ -282,10 +299,15 @@ def test_component_batches_and_differentiates_at_one_stage(plant, controller, ac
     stage of the closed loop shows them: the right-hand side mapped over 3 members (members
     last, as a batched run maps it) equals it for each member alone, and its derivative with
     respect to a scale of the controller's numbers is finite."""
+    assert_batches_and_differentiates_at_one_stage(three_setups(plant, controller, actuator))
+
+
+def assert_batches_and_differentiates_at_one_stage(setups):
+    """The right-hand side of ``setups`` mapped members-last equals each member's alone, and
+    its derivative with respect to a scale of the controller's numbers is finite."""
     from nnfbctl.engine.batch_last import vmap_last
     from nnfbctl.engine.simulate import stack_components
 
-    setups = [build(pair_with_gain(plant, controller, actuator, kv)) for kv in (20, 25, 30)]
     members = [(s.plant, s.controller, s.reference) for s in setups]
     states = [closed_loop.initial_state(s.plant, s.controller) for s in setups]
     t = 0.01
