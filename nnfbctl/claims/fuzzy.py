@@ -5,12 +5,12 @@ import numpy as np
 
 from nnfbctl import claims
 from nnfbctl.claims.declared import Check, claim
-from nnfbctl.claims.measures import final_rms
+from nnfbctl.claims.measures import final_rms, window
 
 
 def overall_rms(traj, start, stop=np.inf):
     """RMS error over the samples of ``start <= t < stop`` and both joints."""
-    e = traj["e"][(traj.t >= start) & (traj.t < stop)]
+    e = traj["e"][window(traj, start, stop)]
     return float(np.sqrt(np.mean(np.square(e))))
 
 

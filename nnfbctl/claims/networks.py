@@ -6,7 +6,7 @@ import numpy as np
 
 from nnfbctl import claims
 from nnfbctl.claims.declared import Check, claim
-from nnfbctl.claims.measures import final_rms
+from nnfbctl.claims.measures import final_rms, window
 
 CMAC = ("controller.basis=cmac", "controller.F=500", "controller.kappa=0.005")
 
@@ -15,13 +15,9 @@ def run(controller, *overrides):
     return claims.experiment("nn_family", f"controller={controller}", *overrides)[1]
 
 
-def window(traj, name, start, stop=np.inf):
-    return traj[name][(traj.t >= start) & (traj.t < stop)]
-
-
 def error_norm_rms(traj, start, stop=np.inf):
     """RMS over the window of ``||e||`` (both joints together)."""
-    return float(np.sqrt(np.mean(np.sum(window(traj, "e", start, stop) ** 2, axis=1))))
+    return float(np.sqrt(np.mean(np.sum(traj["e"][window(traj, start, stop)] ** 2, axis=1))))
 
 
 PLATEAU = {"plateau": Check("|max of a weight norm over 15-20 s - over 10-15 s| / over 10-15 s",
@@ -32,7 +28,7 @@ PLATEAU = {"plateau": Check("|max of a weight norm over 15-20 s - over 10-15 s| 
 
 def measure_plateau(measure, traj, *names):
     for name in names:
-        middle, last = window(traj, name, 10, 15).max(), window(traj, name, 15).max()
+        middle, last = traj[name][window(traj, 10, 15)].max(), traj[name][window(traj, 15)].max()
         measure("plateau", abs(last - middle) / middle)
         measure("below_peak", last / traj[name].max())
 
@@ -62,7 +58,7 @@ def flnn_checks(factor, origin):
 
 def measure_flnn(measure, *overrides):
     flnn, pd = run("flnn", *overrides), run("pd")
-    measure("bounded", np.abs(window(flnn, "e", 5)).max())
+    measure("bounded", np.abs(flnn["e"][window(flnn, 5)]).max())
     measure("pd_over", final_rms(pd) / final_rms(flnn))
     measure_plateau(measure, flnn, "W_norm")
 
@@ -128,7 +124,7 @@ def learning_checks(ratio, origin):
 def dral(measure):
     traj = run("dral")
     assert set(np.unique(traj["reinforcement"])) <= {-1.0, 0.0, 1.0}
-    measure("bounded", np.abs(window(traj, "e", 1)).max())
+    measure("bounded", np.abs(traj["e"][window(traj, 1)]).max())
     measure("learns", error_norm_rms(traj, 15) / error_norm_rms(traj, 0, 5))
     recomputed = np.abs(traj["r"]).sum(axis=1)
     measure("logged_r", np.abs(traj["lyapunov_r"] - recomputed).max() / recomputed.max())
@@ -144,7 +140,7 @@ def dral(measure):
        figure="nn_family", slow=True)
 def critic_nn(measure):
     traj = run("critic_nn")
-    measure("bounded", np.abs(window(traj, "e", 1)).max())
+    measure("bounded", np.abs(traj["e"][window(traj, 1)]).max())
     measure("learns", error_norm_rms(traj, 15) / error_norm_rms(traj, 0, 5))
     late = traj.t >= 15
     R, r = traj["critic_output"][late], traj["r"][late]

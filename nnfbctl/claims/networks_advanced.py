@@ -78,10 +78,6 @@ def narendra_f(y, y_prev, c=2.5):
     return y * y_prev * (y + c) / (1 + y**2 + y_prev**2)
 
 
-def steps(traj, start, stop=np.inf):
-    return (traj.t >= start) & (traj.t < stop)
-
-
 @claim("nn_discrete_narendra", source="002 Table 3 (Jagannathan and Lewis 1996)",
        runs="experiment=nn_discrete_narendra",
        setting="the discrete-time plant narendra, qd_k = sin(0.1 k), 2000 steps, against the "
@@ -99,14 +95,14 @@ def steps(traj, start, stop=np.inf):
        figure="nn_discrete_narendra", slow=True)
 def nn_discrete_narendra(measure):
     (_, on), (_, off) = claims.nn_discrete_narendra().values()
-    final_on, final_off = steps(on, 1500), steps(off, 1500)
+    final_on, final_off = window(on, 1500), window(off, 1500)
     measure("off_over_on", rms(off["e"][final_off]) / rms(on["e"][final_on]))
-    measure("bounded", np.abs(on["e"][steps(on, 20)]).max())
-    measure("off_unbounded", np.abs(off["e"][steps(off, 20)]).max())
+    measure("bounded", np.abs(on["e"][window(on, 20)]).max())
+    measure("off_unbounded", np.abs(off["e"][window(off, 20)]).max())
     f = narendra_f(on["q"][:, 0], on["q_prev"][:, 0])
     measure("estimate", rms(on["f_hat"][final_on, 0] - f[final_on]) / rms(f[final_on]))
     W, V = on["W_norm"], on["V_norm"]
-    middle = W[steps(on, 500, 1500)].max()
+    middle = W[window(on, 500, 1500)].max()
     measure("plateau", abs(W[final_on].max() - middle) / middle)
     measure("V_bounded", V.max() / V[0])
 
