@@ -529,7 +529,7 @@ FIGURES[flexlink_vibration.__name__] = flexlink_vibration
 def lq_designs():
     """001's linear-quadratic designs (``nnfb design``): the relative distance of each
     iterate's value ``x0^T P_i x0`` from the optimum of scipy's Riccati solution, per
-    iteration; the claim is convergence to 1e-8 (1e-6 for Q-learning from data)."""
+    iteration, against each method's claimed tolerance (``nnfbctl/claims/designs.py``)."""
     designs = claims.lq_designs()
     fig, axes = _figure(1, height=3.2, title="nnfb design: 001's LQ designs converge to the "
                         "Riccati solution\n(kleinman: CARE; howard, hdp, qlearning: DARE, "
@@ -539,8 +539,8 @@ def lq_designs():
         gap = [max(abs(row["cost"] - optimum) / optimum, 1e-17) for row in rows]
         ax.semilogy([row["iteration"] for row in rows], gap, "o-", ms=2.5, lw=1,
                     color=f"C{k}", label=method)
-    for level in (1e-8, 1e-6):
-        ax.axhline(level, color="0.5", ls=":", lw=0.8)
+    for k, method in enumerate(designs):
+        ax.axhline(threshold("lq_designs", method), color=f"C{k}", ls=":", lw=0.8)
     ax.set(xlabel="iteration", ylabel="|x0' P_i x0 - x0' P* x0| / x0' P* x0")
     ax.set_xscale("symlog", linthresh=10)
     _legend(ax)

@@ -10,7 +10,6 @@ import pytest
 from conftest import nnfb
 from scipy.linalg import solve_continuous_are
 
-from nnfbctl import claims
 from nnfbctl.design.app import compute_design
 
 A_UNSTABLE = [[0.0, 1.0], [2.0, -1.0]]  # eigenvalues 1, -2
@@ -74,16 +73,6 @@ def test_the_designed_gain_and_closed_loop_poles_are_python_controls(tmp_path, o
     np.testing.assert_allclose([float(v) for v in printed.split(", ")], K[0], rtol=1e-5)
     assert re.search(r"closed-loop poles \((discrete|continuous) time, linearized at 0\): "
                      r".*: stable$", result.stdout, re.M)
-
-
-@pytest.mark.parametrize("method, tolerance", [("kleinman", 1e-10), ("howard", 1e-10),
-                                               ("hdp", 1e-8), ("qlearning", 1e-6)])
-def test_linear_quadratic_designs_reach_the_riccati_optimum(method, tolerance):
-    """The data of docs/figures/lq_designs.png: each design's final value x0' P x0 within
-    ``tolerance`` (relative) of scipy's CARE / DARE solution."""
-    rows, optimum = claims.lq_designs()[method]
-    assert abs(rows[-1]["cost"] - optimum) <= tolerance * optimum
-    assert abs(rows[0]["cost"] - optimum) > 1e3 * tolerance * optimum  # it had to iterate
 
 
 def test_design_folder_and_the_designed_controller_in_closed_loop(tmp_path):
