@@ -36,7 +36,7 @@ def row(claim):
 
 def render(claims=None):
     claims = all_claims() if claims is None else claims
-    return "\n".join([BEGIN, HEADER, *(row(c) for c in claims.values()), END])
+    return "\n".join([BEGIN, "", HEADER, *(row(c) for c in claims.values()), "", END])
 
 
 def section(text):
