@@ -130,6 +130,27 @@ def pytest_configure(config):
         config.pluginmanager.register(CompileProfile(os.environ["NNFB_COMPILE_PROFILE"]))
 
 
+# A worker's executables (the engine's and JAX's caches) grow past 2 GB over the suite: above
+# this resident size they are released after a test, and later tests load what they need from
+# the persistent compilation cache (NNFB_TEST_WORKER_MB sets it).
+WORKER_MB = float(os.environ.get("NNFB_TEST_WORKER_MB", "1400"))
+
+
+def resident_mb():
+    try:
+        return int(Path("/proc/self/statm").read_text().split()[1]) * os.sysconf(
+            "SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError):  # not Linux: no bound
+        return 0.0
+
+
+def pytest_runtest_teardown(item, nextitem):
+    if resident_mb() > WORKER_MB:
+        from nnfbctl.engine.simulate import release_compiled
+
+        release_compiled()
+
+
 def pytest_collection_modifyitems(config, items):
     """Every test marked ``full`` (``make test-full`` only) says why it is not in ``make
     test``: ``@pytest.mark.full("reason")``, where the reason names the test of ``make test``

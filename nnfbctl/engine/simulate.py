@@ -211,6 +211,22 @@ def sample_shapes(components, sampling=None):
 _compiled = OrderedDict()
 
 
+def release_compiled():
+    """Drop every executable this process holds (this module's and JAX's own caches) and give
+    the memory back to the system; later runs load them from the persistent cache (or compile
+    again). For a long-lived process: a worker of the test suite, a notebook."""
+    import ctypes
+    import gc
+
+    _compiled.clear()
+    jax.clear_caches()
+    gc.collect()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)  # glibc keeps freed pages otherwise
+    except (OSError, AttributeError):  # not glibc: the allocator returns what it returns
+        pass
+
+
 def _compile(kind, fn, *args):
     """Compile ``fn`` for the structure and shapes of ``args`` once per process (and through the
     persistent cache once per machine); return the executable and the seconds it took."""
