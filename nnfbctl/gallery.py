@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from nnfbctl import claims
-from nnfbctl.claims.declared import claimed, threshold
+from nnfbctl.claims.declared import claimed, measured, threshold
 from nnfbctl.plants.mechanical import ARM_UNITS
 from nnfbctl.record.figures import pyplot, save
 
@@ -58,8 +58,7 @@ def nn_vs_pd():
     """002 Table 1: with the same Kv = 20, Lam = 5, the NN controller's RMS error over the
     final 5 s is at least 3x smaller than PD's on each joint."""
     runs = claims.nn_vs_pd()
-    final = {k: np.sqrt(np.mean(v["e"][v.t >= 15.0] ** 2, axis=0)) for k, v in runs.items()}
-    ratio = final["pd"] / final["nn"]
+    ratio = measured("nn_vs_pd", "pd_over_nn")
     fig, axes = _figure(2, title="002 Table 1: PD against the Lewis NN controller, Kv = 20, "
                         f"Lam = 5\nfinal-5-s RMS error PD / NN = {ratio[0]:.1f}, {ratio[1]:.1f}"
                         f" ({claimed('nn_vs_pd', 'pd_over_nn')})")
@@ -281,8 +280,7 @@ def modeling_error_vs_adaptive():
     """003 Fig. 5: the modeling-error controller's RMS error is no larger than the conventional
     adaptive controller's on each joint; both identify the masses."""
     runs = claims.modeling_error_vs_adaptive()
-    rms = {k: np.sqrt(np.mean(traj["e"] ** 2, axis=0)) for k, (_, traj) in runs.items()}
-    ratio = rms["slotine_li"] / rms["modeling_error"]
+    ratio = 1 / measured("modeling_error_vs_adaptive", "no_larger")
     fig, axes = _figure(3, title="modeling_error_vs_adaptive (003 Fig. 5)\nRMS error "
                         f"slotine_li / modeling_error = {ratio[0]:.1f}, {ratio[1]:.1f} "
                         f"(claim: >= {1 / threshold('modeling_error_vs_adaptive', 'no_larger'):g});"
@@ -371,8 +369,7 @@ def _actuator_compensation(experiment, compensator, title, joint, window):
     ``window``), then ``|e_i|`` of PD, the Lewis NN and the compensator behind it."""
     runs = {label: claims.experiment(experiment, *overrides)[1] for label, overrides in (
         ("PD", ("controller=pd",)), ("NN", ("controller=nn",)), (compensator, ()))}
-    final = {k: np.sqrt(np.mean(v["e"][v.t >= 15.0] ** 2, axis=0)) for k, v in runs.items()}
-    ratio = final["PD"] / final[compensator]
+    ratio = measured(experiment, "pd_over_compensated")
     fig, axes = _figure(3, title=f"{title}\nfinal-5-s RMS error PD / {compensator} = "
                         f"{ratio[0]:.1f}, {ratio[1]:.1f} "
                         f"({claimed(experiment, 'pd_over_compensated')})")
@@ -497,15 +494,12 @@ def flexlink_vibration():
     runs = {name: claims.experiment("flexlink_vibration", f"controller={name}")[1]
             for name in ("nn", "nn_singular_perturbation")}
     t_end = max(traj.t[-1] for traj in runs.values())
-    energy = {k: float(np.trapezoid(v["deflection_energy"], v.t)) for k, v in runs.items()}
-    final = {k: float(np.sqrt(np.mean(v["e"][v.t >= t_end - 5.0] ** 2)))
-             for k, v in runs.items()}
     fig, axes = _figure(3, height=2.0, title="flexlink_vibration (000 singular perturbation)\n"
                         f"deflection energy over the run, nn / composite = "
-                        f"{energy['nn'] / energy['nn_singular_perturbation']:.1f} "
+                        f"{measured('flexlink_vibration', 'energy'):.1f} "
                         f"({claimed('flexlink_vibration', 'energy')})\n"
                         f"RMS e over the final 5 s, composite / nn = "
-                        f"{final['nn_singular_perturbation'] / final['nn']:.2f} "
+                        f"{measured('flexlink_vibration', 'tracking')[0]:.2f} "
                         f"({claimed('flexlink_vibration', 'tracking')})")
     for k, (name, traj) in enumerate(runs.items()):
         axes[0, 0].plot(traj.t, traj["tip_deflection"], lw=0.8, color=f"C{k}", label=name)

@@ -58,6 +58,8 @@ def test_a_quantity_on_the_wrong_side_of_its_threshold_fails_its_claim():
     assert [m.holds for m in measured] == [False]  # every joint must hold
     assert "a ratio = [3.5, 2.9], claimed >= 3" in str(measured[0])
     assert toy(lambda measure: measure("ratio", [3.0, 4.0])).evaluate()[0].holds
+    assert not toy(lambda measure: measure("ratio", [])).evaluate()[0].holds  # nothing measured
+    assert not toy(lambda measure: measure("ratio", float("nan"))).evaluate()[0].holds
 
 
 def test_a_claim_must_measure_what_it_declares_and_nothing_else():

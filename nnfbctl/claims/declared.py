@@ -6,7 +6,7 @@ threshold with where it comes from, and the figure that shows it.
            checks={"pd_over_nn": Check("PD's final-5-s RMS error / NN's, each joint", ">=", 4.0,
                                        "calibrated here: about 6x")})
     def nn_friction(measure):
-        runs = nn_friction_runs()
+        runs = {name: traj for name, (_, traj) in claims.nn_friction().items()}
         measure("pd_over_nn", final_rms(runs["pd"]) / final_rms(runs["nn"]))
 
 The function computes each declared quantity from the claim's runs and hands it to
@@ -44,7 +44,9 @@ class Check:
             raise ValueError(f"relation {self.relation!r}: one of {', '.join(RELATIONS)}")
 
     def holds(self, value):
-        return bool(np.all(RELATIONS[self.relation](np.asarray(value), self.threshold)))
+        """Every element of ``value`` on the claimed side (nothing measured does not hold)."""
+        value = np.asarray(value)
+        return value.size > 0 and bool(np.all(RELATIONS[self.relation](value, self.threshold)))
 
     def text(self):
         return f"{self.quantity} {self.relation} {self.threshold:g} ({self.origin})"
@@ -126,6 +128,12 @@ def all_claims():
     for module in pkgutil.iter_modules(package.__path__):
         importlib.import_module(f"nnfbctl.claims.{module.name}")
     return CLAIMS
+
+
+def measured(name, key):
+    """The value of check ``key`` of claim ``name`` as the claim measures it (its first
+    measurement): a figure states it."""
+    return next(m.value for m in all_claims()[name].evaluate() if m.key == key)
 
 
 def claimed(name, key):

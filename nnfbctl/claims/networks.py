@@ -155,20 +155,17 @@ def critic_nn(measure):
                "the gains from the HJB design (hjb_nn: K = I, Lam = 5, R^-1 = 20), the "
                "velocity from the NN observer with only q measured (nn_observer), the digital "
                "law at T = 5 ms (nn_discrete)",
-       checks={"near_nn": Check("final-window RMS error / nn's, each joint and member", "<=",
-                                1.25, "calibrated here: measured up to 1.05"),
-               "pd_over": Check("PD's final-window RMS error / the member's, each joint", ">=",
-                                3.0, "calibrated here")},
+       checks={"near_nn": Check("final-window RMS error / nn's, each joint and member "
+                                "(against PD: nn_family_over_pd)", "<=", 1.25,
+                                "calibrated here: measured up to 1.05")},
        figure="nn_family", slow=True)
 def nn_family_variants(measure):
     runs = claims.nn_family()
     assert runs["nn_observer"][0].plant.measured_outputs == ("q",)
     assert runs["nn_discrete"][0].sampling.period == 0.005
-    nn, pd = final_rms(runs["nn"][1]), final_rms(runs["pd"][1])
+    nn = final_rms(runs["nn"][1])
     for name in ("hjb_nn", "nn_observer", "nn_discrete"):
-        final = final_rms(runs[name][1])
-        measure("near_nn", final / nn)
-        measure("pd_over", pd / final)
+        measure("near_nn", final_rms(runs[name][1]) / nn)
 
 
 @claim("nn_family_over_pd", source="002 Tables 1-3, 001 critic", runs="claims.nn_family",
