@@ -11,7 +11,7 @@ from hydra.plugins.sweeper import Sweeper
 from hydra.types import RunMode
 
 from nnfbctl import interrupts, run_folder
-from nnfbctl.config import compose_once, guard
+from nnfbctl.config import compose_once, guard, parse_once
 from nnfbctl.config.schema import register
 from nnfbctl.errors_cli import one_line, run_and_report
 from nnfbctl.paths import CONF_DIR
@@ -23,6 +23,7 @@ from nnfbctl.sweep.summary import listing_members
 register()
 guard.install()
 compose_once.install()
+parse_once.install()
 run_folder.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 Plugins.instantiate_launcher = listing_members(Plugins.instantiate_launcher)

@@ -4,10 +4,11 @@ reference or experiment is covered by adding its YAML file.
 For every plant x controller pair (with the refusals expected below, each with its message),
 and every actuator on every plant: the pair builds, the right-hand side has the state's
 structure and shapes, and a short batched run of 3 members stays finite and logs the roles the
-pair declares. For each component with its first partner: the batch equals the 3 runs alone,
-and the gradient of a metric through the run is finite. Every model passes the mechanical
-identities, every reference's derivatives are those of its position, every experiment composes
-and runs for a short horizon.
+pair declares (make test: each component with its first partner, every refusal rule once). For
+each component with its first partner: the batch equals the 3 runs alone, and the gradient of a
+metric through the run is finite. Every model passes the mechanical identities, every
+reference's derivatives are those of its position, every experiment composes and runs for a
+short horizon (make test: those no claim runs).
 """
 
 import copy
@@ -21,6 +22,7 @@ import numpy as np
 import pytest
 import yaml
 
+from nnfbctl.claims.declared import all_claims
 from nnfbctl.config.build import build, build_plant, controller_type, job_config
 from nnfbctl.config.compose import compose
 from nnfbctl.engine import closed_loop
@@ -230,14 +232,16 @@ def batch_of_three(plant, controller, actuator):
     return setups, run_batch(setups)
 
 
-FULL_MATRIX = pytest.mark.full("the whole pair matrix as runs: make test builds every pair and "
-                               "checks its shapes and roles without compiling "
-                               "(test_pair_builds_with_the_declared_shapes_and_roles) and runs "
-                               "each component with its first partner "
-                               "(test_component_runs_batched_with_its_first_partner)")
+FULL_MATRIX = pytest.mark.full("the whole pair matrix as runs: make test runs each component "
+                               "with its first partner (test_pair_builds_and_runs_batched)")
+PAIR_MATRIX = pytest.mark.full("the whole pair matrix (a Hydra composition per pair): make test "
+                               "builds and traces each component with its first partner here "
+                               "and refuses every rule's representative "
+                               "(test_expected_refusals)")
 
 
-@pytest.mark.parametrize("plant, controller, actuator", CASES)
+@pytest.mark.parametrize("plant, controller, actuator", [
+    case if case in FULL else pytest.param(*case, marks=PAIR_MATRIX) for case in CASES])
 def test_pair_builds_with_the_declared_shapes_and_roles(plant, controller, actuator):
     """Every pair builds; its right-hand side has the state's structure and shapes, and the
     signals it logs carry the roles the pair declares (traced, not compiled)."""
@@ -410,8 +414,19 @@ def test_reference_derivatives(reference):
                                    atol=1e-9)
 
 
-@pytest.mark.parametrize("experiment", sorted(p.stem for p in EXPERIMENTS_DIR.glob("*.yaml")
-                                              if not p.stem.startswith("_")))
+def run_by_a_claim(experiment):
+    """``experiment`` as a parameter, in the full tier when a claim runs it (in make test)."""
+    claims = [c.name for c in all_claims().values()
+              if c.runs.split()[0] == f"experiment={experiment}"]
+    if not claims:
+        return experiment
+    return pytest.param(experiment, marks=pytest.mark.full(
+        f"make test runs it whole in its claim (test_claims.py::test_claim_holds[{claims[0]}])"))
+
+
+@pytest.mark.parametrize("experiment", [
+    run_by_a_claim(p.stem) for p in sorted(EXPERIMENTS_DIR.glob("*.yaml"))
+    if not p.stem.startswith("_")])
 def test_experiment_composes_and_runs(experiment):
     sim = compose([f"experiment={experiment}"]).sim
     horizon = 10 * sim.dt if sim.integrator == "map" else 0.1  # ten iterations of a map

@@ -13,7 +13,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
 from nnfbctl import interrupts, run_folder
-from nnfbctl.config import guard
+from nnfbctl.config import guard, parse_once
 from nnfbctl.config.build import build_component, check_finite, check_targets, job_config
 from nnfbctl.config.schema import register
 from nnfbctl.design.folder import write_design_folder
@@ -26,6 +26,7 @@ from nnfbctl.record.versions import versions
 
 register()
 guard.install()
+parse_once.install()
 run_folder.install()
 log = logging.getLogger("nnfb")
 DESIGN_GROUPS = ("plant", "method")
