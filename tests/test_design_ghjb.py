@@ -84,12 +84,18 @@ def test_refused_plants(method, plant, message):
 
 
 @pytest.mark.slow
-def test_pi_constrained_cost_does_not_increase_and_the_region_grows():
+@pytest.mark.parametrize("roa_points", [
+    31, pytest.param(None, marks=pytest.mark.full(
+        "the default 61 x 61 grid of the region of attraction (3 s of the design, 13 s of "
+        "simulated initial states at the suite's XLA level): make test estimates it on 31 x 31"))])
+def test_pi_constrained_cost_does_not_increase_and_the_region_grows(roa_points):
     """001's example with its defaults (V15, the saturated LQR to start): the mean value over
     the mesh decreases by more than 0.1 % in all and never rises by more than 0.1 % of the
     first (the least-squares iterates are monotone up to their residual); the design converges;
-    its region of attraction is at least 20 % larger than the saturated LQR's."""
-    _, design, rows = designed("pi_constrained", "constrained_linear")
+    its region of attraction is at least 20 % larger than the saturated LQR's (1.33 times on
+    31 x 31 points and on the default 61 x 61)."""
+    grid = {} if roa_points is None else {"roa_points": roa_points}
+    _, design, rows = designed("pi_constrained", "constrained_linear", **grid)
     cost = np.array([row["cost"] for row in rows])
     assert design.converged and len(cost) >= 3
     assert (np.diff(cost) <= 1e-3 * cost[0]).all(), cost

@@ -171,7 +171,9 @@ def test_inertia_spd_and_Mdot_minus_2Vm_skew(n, links):
         np.testing.assert_allclose(coriolis, Vm @ qdot, atol=1e-12)
 
 
-@pytest.mark.parametrize("n", [3, 6, 9, 30])  # 9 and 30: the solve as loops over the columns
+@pytest.mark.parametrize("n", [3, 6, 9, pytest.param(30, marks=pytest.mark.full(
+    "30 columns compile for 7 s; n = 9 takes the same path (the solve as loops over the "
+    "columns) in make test"))])
 def test_unrolled_solve_equals_lapack(n):
     from nnfbctl.linalg import UNROLLED_SOLVE_MAX, _spd_solve_unrolled, spd_solve
 

@@ -130,18 +130,23 @@ def test_list_describes_every_controller_of_the_family(tmp_path):
 
 
 @pytest.mark.slow
-def test_nn_family_experiment_is_one_sweep_that_summary_compares(tmp_path):
+@pytest.mark.parametrize("members", [
+    ("pd", "nn_observer", "nn_discrete"), pytest.param(None, marks=pytest.mark.full(
+        "every member compiles its own controller (20 s); make test sweeps the two members "
+        "with settings of their own and pd, and runs every member in claim nn_family_over_pd"))])
+def test_nn_family_experiment_is_one_sweep_that_summary_compares(tmp_path, members):
     """``experiment=nn_family`` sweeps every controller of the family with nn and pd; the
     summary lists one row per controller, each ok. The members' own settings come from their
     controller files: nn_observer's world measures q alone, nn_discrete samples at its T."""
+    chosen = [] if members is None else [f"controller={','.join(members)}"]  # the command line wins
     result = nnfb("run", "experiment=nn_family", "sim.t_final=0.2", "record.final_window=0.1",
-                  "record.sinks=[metrics]", "hydra.sweep.dir=multirun/family", cwd=tmp_path,
-                  timeout=600)
+                  "record.sinks=[metrics]", "hydra.sweep.dir=multirun/family", *chosen,
+                  cwd=tmp_path, timeout=600)
     assert result.returncode == 0, result.stderr
     shown = nnfb("summary", "multirun/family", cwd=tmp_path)
     assert shown.returncode == 0
     rows = [line.split() for line in shown.stdout.splitlines()[2:]]
-    assert [row[1] for row in rows] == ["pd", "nn", *FAMILY]
+    assert [row[1] for row in rows] == list(members or ["pd", "nn", *FAMILY])
     assert all(row[2] == "ok" for row in rows)
     configs = {row[1]: yaml.safe_load((tmp_path / row[-1] / ".hydra" / "config.yaml").read_text())
                for row in rows}
