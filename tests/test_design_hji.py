@@ -1,13 +1,13 @@
 """``method=hji`` (001 Algorithm 1; Abu-Khalaf, Lewis and Huang 2006) and ``plant=rtac`` (001,
 CATALOG 1.9): the model against its energy balance, the design against an independent game
-Riccati solution on a linear plant, the L2-gain claim in simulation on the RTAC (from the
-command line and with the design's worst-case disturbance), the tanh cost variant, and a gamma
-below what the plant admits.
+Riccati solution on a linear plant, the designed controller from the command line, the tanh
+cost variant, and a gamma below what the plant admits.
 
-The L2-gain claim: from ``x(0) = 0``, ``int_0^t ||z||^2 <= gamma^2 int_0^t ||d||^2`` at every
-``t``, ``||z||^2 = x^T x + W(u)`` (Q = I, R = 1, the constrained-input ``W`` for ``|u| <= 2``).
-It holds on the region the design was made on (the mesh box ``|x_i| <= 0.5``), so the
-disturbances are scaled to keep the state inside it, which each test checks first.
+The L2-gain claim (from ``x(0) = 0``, ``int_0^t ||z||^2 <= gamma^2 int_0^t ||d||^2`` at every
+``t``, ``||z||^2 = x^T x + W(u)``, on the region the design was made on, with the design's
+worst-case disturbance and others) is declared in ``nnfbctl/claims/designs.py`` (``hji_rtac``);
+here the designed controller of a design folder, run by ``nnfb run`` under the plant's own
+force, keeps it too.
 """
 
 import json
@@ -18,11 +18,9 @@ import numpy as np
 import pytest
 from conftest import nnfb
 
-from nnfbctl.config.build import build_component
 from nnfbctl.design.basis import quadratic_part
 from nnfbctl.design.method import DesignFailed, IterationLog
 from nnfbctl.design.methods.hji import HJI
-from nnfbctl.design.policies import policy_from_json
 from nnfbctl.errors import ConfigError
 from nnfbctl.plants.linear import LinearPlant
 from nnfbctl.plants.rtac import RTAC
@@ -143,95 +141,6 @@ def rtac_design(tmp_path_factory):
     assert result.returncode == 0, result.stderr
     folder = cwd / "designs" / "rtac"
     return cwd, folder, json.loads((folder / "design.json").read_text())
-
-
-@pytest.mark.slow
-def test_rtac_design_converges_with_a_decreasing_value(rtac_design):
-    """001: over the outer iterations ``V_j^inf`` does not increase; the last value solves the
-    HJI on the mesh to a small residual and is positive definite."""
-    import pyarrow.parquet as pq
-
-    _, folder, document = rtac_design
-    assert document["status"] == "converged"
-    rows = pq.read_table(folder / "iterations.parquet").to_pandas()
-    assert {"value", "change", "residual", "hji_residual", "inner_iterations"} <= set(rows)
-    assert (np.diff(rows["value"]) <= 1e-9).all()
-    assert rows["hji_residual"].iloc[-1] < 0.01
-    assert np.linalg.eigvalsh(np.asarray(document["result"]["P"])).min() > 0
-
-
-def worst_case(plant, policy, x):
-    """``d* = 1/(2 gamma^2) k(x)^T grad V`` of the design."""
-    return plant.disturbance_gain(x).T @ policy.gradient(x) / (2 * GAMMA**2)
-
-
-def simulate(plant, policy, t_final=40.0, dt=0.01):
-    """RK4 from ``x(0) = 0`` under ``d = a sin(w t) exp(-l t) + b [t < 1] + c d*(x)`` with
-    ``u`` the design's control times ``closed``: the states and the running integrals of
-    ``||z||^2``, ``||d||^2``, ``||d - d*||^2``, and ``V`` along the run."""
-
-    @jax.jit
-    def run(params):
-        a, w, lam, b, c, closed = params
-
-        def rates(t, x):
-            d_star = worst_case(plant, policy, x)
-            d = jnp.atleast_1d(a * jnp.sin(w * t) * jnp.exp(-lam * t) + b * (t < 1.0)) + (
-                c * d_star)
-            u = closed * policy.control(plant, x)
-            x_dot = plant.drift(x) + plant.input_gain(x) @ u + plant.disturbance_gain(x) @ d
-            return x_dot, jnp.stack([x @ x + input_cost(u), d @ d, (d - d_star) @ (d - d_star)])
-
-        def step(y, t):
-            x, J = y
-            k1, j1 = rates(t, x)
-            k2, j2 = rates(t + dt / 2, x + dt / 2 * k1)
-            k3, j3 = rates(t + dt / 2, x + dt / 2 * k2)
-            k4, j4 = rates(t + dt, x + dt * k3)
-            y = (x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), J + dt / 6 * (j1 + 2 * j2 + 2 * j3 + j4))
-            return y, y
-
-        _, (xs, J) = jax.lax.scan(step, (jnp.zeros(4), jnp.zeros(3)),
-                                  jnp.arange(0.0, t_final, dt))
-        return xs, J, jax.vmap(policy.value)(xs)
-
-    return lambda *params: (np.asarray(a) for a in run(jnp.asarray(params, float)))
-
-
-# (a, w, l, b, c): the paper's kind of decaying sine, a faster one, one at the cart's resonance
-# decaying slowly, a pulse; with c = 1 the design's worst-case disturbance on top
-DISTURBANCES = {
-    "sin t exp(-t)": (1.0, 1.0, 1.0, 0.0, 0.0),
-    "sin t exp(-t) + worst case": (0.8, 1.0, 1.0, 0.0, 1.0),
-    "sin 2t exp(-t/5)": (0.4, 2.0, 0.2, 0.0, 0.0),
-    "resonant sin t exp(-t/10)": (0.15, 1.0, 0.1, 0.0, 0.0),
-    "pulse": (0.0, 1.0, 1.0, 0.25, 0.0),
-    "pulse + worst case": (0.0, 1.0, 1.0, 0.2, 1.0),
-}
-
-
-@pytest.mark.slow
-def test_l2_gain_stays_below_gamma_squared_with_worst_case_and_other_disturbances(
-        rtac_design):
-    """At every ``t``: ``int ||z||^2 <= gamma^2 int ||d||^2``; and the design's ``V`` is the
-    storage function of that inequality, ``V(x(t)) + int ||z||^2 = gamma^2 int (||d||^2 -
-    ||d - d*||^2)`` (the HJI along the run) to 2 % of ``gamma^2 int ||d||^2``. Without control
-    the resonant disturbance exceeds ``gamma^2``: the bound is the design's."""
-    _, _, document = rtac_design
-    plant = build_component(document["config"]["plant"], "plant")
-    policy = policy_from_json(document["controller"])
-    assert document["result"]["gamma"] == GAMMA
-    run = simulate(plant, policy)
-    for name, disturbance in DISTURBANCES.items():
-        xs, J, V = run(*disturbance, 1.0)
-        assert np.abs(xs).max() <= MESH_BOUND, f"{name}: the state leaves the design's region"
-        z2, d2, miss = J.T
-        started = d2 > 1e-8
-        assert (z2[started] <= GAMMA**2 * d2[started]).all(), name
-        storage = V + z2 - GAMMA**2 * (d2 - miss)
-        assert np.abs(storage).max() <= 0.02 * GAMMA**2 * d2[-1], name
-    _, J, _ = run(*DISTURBANCES["resonant sin t exp(-t/10)"], 0.0)
-    assert J[-1, 0] > GAMMA**2 * J[-1, 1]
 
 
 @pytest.mark.slow

@@ -1,13 +1,10 @@
 """``method=opfb_hinf``: H-infinity static output feedback (001 Theorem 1 and its algorithm).
 
-The claim (CATALOG 3.5): on a documented example the gain stabilizes ``A - B K C`` and the
-closed loop's L2 gain from ``d`` to ``z`` (``||z||^2 = x^T Q x + u^T R u``) is below
-``gamma``. The gain bound is checked here without the method's Riccati equation: by the
-Hamiltonian test at ``gamma`` (no imaginary-axis eigenvalue of ``[[A, B B^T / g^2], [-C^T C,
--A^T]]`` with ``A`` stable means a norm below ``g``) and by a dense frequency sweep of
-``sigma_max(C_z (jw I - A)^-1 D)``. The example is the F-16 of Vamvoudakis & Lewis (2012),
-``plant=f16``; an open-loop unstable plant (001's 1.10 with ``y = x_2``) shows the gain
-stabilizing.
+The claim (CATALOG 3.5: the gain stabilizes ``A - B K C`` and the closed loop's L2 gain is
+below ``gamma``, by the Hamiltonian test and a frequency sweep, on the F-16 and 001's unstable
+1.10) is declared in ``nnfbctl/claims/designs.py`` (``opfb_hinf``). Here: Theorem 1's
+equations at convergence, the published first Riccati solution, the state-feedback case, the
+failures and refusals, and the designed controller on the measured output.
 """
 
 import json
@@ -24,11 +21,6 @@ from nnfbctl.design.app import build_design
 from nnfbctl.design.method import DesignFailed, IterationLog
 from nnfbctl.errors import ConfigError
 
-# the (A, B) of 001's constrained-input plant (CATALOG 1.10, conf/plant/constrained_linear.yaml:
-# open-loop unstable) without its input bound, measuring x_2 only, a disturbance on x_2
-UNSTABLE_FROM_X2 = ("plant=linear", "plant.A=[[0,-0.5],[1,1.5]]", "plant.B=[[0],[-1]]",
-                    "plant.C=[[0,1]]", "plant.D=[[0],[1]]")
-
 
 def build(*overrides):
     """The plant and the method of ``nnfb design method=opfb_hinf plant=f16 OVERRIDES``."""
@@ -39,30 +31,6 @@ def build(*overrides):
 def design(*overrides):
     plant, method = build(*overrides)
     return method, method.design(plant, IterationLog("opfb_hinf"))
-
-
-def closed_loop(method, K):
-    """``A - B K C`` and ``C_z`` with ``C_z^T C_z = Q + (K C)^T R (K C)``."""
-    A_cl = method.A - method.B @ K @ method.C
-    C_z = np.vstack([np.linalg.cholesky(method.Q).T,
-                     -np.linalg.cholesky(method.R).T @ K @ method.C])
-    return A_cl, C_z
-
-
-def norm_below(A, B, C, gamma):
-    """``A`` stable and ``||C (sI - A)^-1 B||_inf < gamma`` (the Hamiltonian test)."""
-    H = np.block([[A, B @ B.T / gamma**2], [-C.T @ C, -A.T]])
-    eig = np.linalg.eigvals(H)
-    return np.linalg.eigvals(A).real.max() < 0 and np.abs(eig.real).min() > 1e-8
-
-
-def swept_peak(A, B, C):
-    """``max sigma_max(C (jw I - A)^-1 B)`` over a dense grid of frequencies (a lower bound of
-    the H-infinity norm, equal to it to the grid's resolution)."""
-    omegas = np.concatenate([[0.0], np.logspace(-4, 3, 20000)])
-    resolvents = 1j * omegas[:, None, None] * np.eye(A.shape[0]) - A
-    G = C @ np.linalg.solve(resolvents, np.broadcast_to(B, (len(omegas), *B.shape)))
-    return np.linalg.norm(G, ord=2, axis=(1, 2)).max()
 
 
 def stabilizing_riccati(A, S, Q):
@@ -76,24 +44,6 @@ def stabilizing_riccati(A, S, Q):
     _, U, stable = schur(H, sort="lhp")
     assert stable == n
     return U[n:, :n] @ np.linalg.inv(U[:n, :n])
-
-
-@pytest.mark.parametrize("gamma", [5.0, 3.6])
-def test_f16_gain_stabilizes_and_meets_gamma(gamma):
-    """At the example's gamma = 5 and at 3.6, below the open loop's gain (about 3.83): the
-    gain uses y = [alpha, q] only, stabilizes, and the closed loop's gain is below gamma."""
-    method, result = design(f"method.gamma={gamma}")
-    K = result.result["K"]
-    assert result.converged
-    assert K.shape == (1, 2)  # u = -K y, y = C x with two outputs
-    A_cl, C_z = closed_loop(method, K)
-    assert np.linalg.eigvals(A_cl).real.max() < 0
-    assert norm_below(A_cl, method.D, C_z, gamma)
-    peak = swept_peak(A_cl, method.D, C_z)
-    assert peak < gamma
-    assert result.summary["l2_gain"] == pytest.approx(peak, rel=1e-4)  # the method's report
-    if gamma < 3.8:  # a bound the plant without feedback does not meet
-        assert swept_peak(method.A, method.D, np.linalg.cholesky(method.Q).T) > gamma
 
 
 def test_f16_result_satisfies_theorem_1():
@@ -128,18 +78,6 @@ def test_full_state_output_gives_the_state_feedback_hinf_gain():
     P = stabilizing_riccati(A, B @ np.linalg.solve(R, B.T) - D @ D.T / g**2, Q)
     assert result.converged
     np.testing.assert_allclose(result.result["K"], np.linalg.solve(R, B.T @ P), atol=1e-9)
-
-
-def test_unstable_plant_stabilized_from_one_output():
-    """001's open-loop unstable plant (1.10) measuring x_2 only: the design stabilizes it and
-    meets gamma = 2."""
-    method, result = design(*UNSTABLE_FROM_X2, "method.gamma=2")
-    assert np.linalg.eigvals(method.A).real.max() > 0
-    A_cl, C_z = closed_loop(method, result.result["K"])
-    assert result.converged
-    assert np.linalg.eigvals(A_cl).real.max() < 0
-    assert norm_below(A_cl, method.D, C_z, 2.0)
-    assert swept_peak(A_cl, method.D, C_z) < 2.0
 
 
 def test_gamma_below_what_the_plant_admits(tmp_path):

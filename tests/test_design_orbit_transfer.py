@@ -1,7 +1,8 @@
 """``nnfb design method=orbit_transfer plant=rocket``: the costate equations against the
 gradient of the Hamiltonian written with the plant's own rate, the published optimum of Bryson
-and Ho (r(t_f) = 1.525) reached by the shooting and by the program played back with
-``nnfb run``, the naive tangential-thrust law for comparison, and the failures."""
+and Ho reached by the shooting and by the program played back with ``nnfb run`` (the claim
+``orbit_transfer`` of ``nnfbctl/claims/designs.py``; here the design folder plays back as the
+claim's program), and the failures."""
 
 import json
 
@@ -15,9 +16,6 @@ from conftest import nnfb
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.design.methods.orbit_transfer import costate_rate, steering
-from nnfbctl.runner import run_simulation
-
-BRYSON_HO_RADIUS = 1.525  # the optimum reported for Bryson & Ho 1975, pp. 66-69 (three decimals)
 
 
 def test_costate_equations_are_minus_the_gradient_of_the_hamiltonian():
@@ -49,37 +47,32 @@ def design_folder(tmp_path, *overrides, code=0):
 
 
 @pytest.mark.slow
-def test_the_optimal_program_reaches_the_published_radius_and_beats_tangential_thrust(tmp_path):
-    """The shooting meets the terminal conditions to 1e-6 and ends at Bryson and Ho's radius
-    (within 1e-3; it finds 1.52528); ``nnfb run`` of the program ends at the same radius to
-    1e-4 on a circular orbit. Thrusting tangentially (phi = 0) for the same time ends instead
-    at r = 1.95 with w = 0.59 and positive energy: on an escape trajectory, not a circular
-    orbit."""
+def test_the_design_folder_plays_back_as_the_claims_program(tmp_path):
+    """``nnfb design`` writes the converged shooting (its iterations, the command that plays it
+    back); ``nnfb run controller=designed`` of that folder is the program the claim
+    ``orbit_transfer`` runs in-process (``nnfbctl/claims/designs.py``: Bryson and Ho's radius,
+    a circular orbit, tangential thrust escaping), sample for sample."""
+    from nnfbctl import claims
+
     folder, result = design_folder(tmp_path)
     document = json.loads((folder / "design.json").read_text())
-    summary = document["summary"]
     assert document["status"] == "converged"
-    assert abs(summary["r_final"] - BRYSON_HO_RADIUS) < 1e-3
-    assert abs(summary["w_final"]) < 1e-6 and abs(summary["circular_speed_error"]) < 1e-6
     rows = pd.read_parquet(folder / "iterations.parquet")
-    assert len(rows) == document["iterations"] >= 2 and rows["residual"].iloc[-1] < 1e-9
+    assert len(rows) == document["iterations"] >= 2
     assert "controller=designed controller.design=d sim.t_final=3.32" in (
         result.stdout + result.stderr)
+    design, _, runs = claims.orbit_transfer()
+    assert document["summary"]["r_final"] == pytest.approx(design.summary["r_final"], abs=1e-12)
 
     run = nnfb("run", "plant=rocket", "controller=designed", "controller.design=d",
                "sim.t_final=3.32", "record.every=1", "hydra.run.dir=run", cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     series = pd.read_parquet(tmp_path / "run" / "timeseries.parquet")
-    final = series.iloc[-1]
-    assert final["t"] == pytest.approx(3.32)
-    assert abs(final["r_1"] - summary["r_final"]) < 1e-4
-    assert abs(final["w_1"]) < 1e-4 and abs(final["circular_speed_error"]) < 1e-4
-    np.testing.assert_allclose(series["phi_1"].iloc[0], document["result"]["phi"][0])
-
-    naive = run_simulation(build(compose(["plant=rocket", "controller=none",
-                                          "sim.t_final=3.32"])))
-    r, w = naive["r"][-1, 0], naive["w"][-1, 0]
-    assert r > summary["r_final"] + 0.4 and w > 0.5 and naive["energy"][-1] > 0
+    optimal = runs["optimal"]
+    assert series["t"].iloc[-1] == pytest.approx(3.32)
+    for name in ("r", "w", "v", "phi"):
+        np.testing.assert_allclose(series[f"{name}_1"], optimal[name][:, 0], rtol=1e-12,
+                                   atol=1e-12)
 
 
 @pytest.mark.parametrize("overrides, message", [
