@@ -43,7 +43,7 @@ test-full: $(STAMP)  ## everything: the whole pair matrix, long horizons, browse
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) $(ARGS)
 
 bench: $(STAMP)  ## benchmark report (speed ratios measured in one run)
-	$(BIN)/python -m nnfbctl.bench $(ARGS)
+	$(BIN)/python -m nnfbctl.evidence.bench $(ARGS)
 
 lint: $(STAMP)  ## ruff
 	$(BIN)/ruff check .
@@ -52,7 +52,7 @@ view: $(STAMP)  ## open the latest run in the Rerun viewer
 	$(BIN)/nnfb view $(ARGS)
 
 figures: $(STAMP)  ## run every experiment, write one figure per claim to docs/figures/
-	$(BIN)/python -m nnfbctl.gallery docs/figures $(ARGS)
+	$(BIN)/python -m nnfbctl.evidence.gallery docs/figures $(ARGS)
 
 clean:  ## remove run outputs and caches (keeps .venv)
 	rm -rf outputs/2* multirun/2* designs/2* designs/sweeps .pytest_cache .ruff_cache

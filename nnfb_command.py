@@ -18,8 +18,8 @@ import sys
 import threading
 
 LIGHT_COMMANDS = ("list", "ls", "show", "--help", "-h", "help")  # no JAX: they read and print
-COMMAND_MODULES = {"run": ("nnfbctl.app",), "design": ("nnfbctl.design.app",),
-                   "tune": ("nnfbctl.tune", "nnfbctl.config.compose")}
+COMMAND_MODULES = {"run": ("nnfbctl.commands.app",), "design": ("nnfbctl.design.app",),
+                   "tune": ("nnfbctl.commands.tune", "nnfbctl.config.compose")}
 
 
 def interrupted():
@@ -67,7 +67,7 @@ def load_command():
     if light:
         os.environ["_NNFB_WITHOUT_ENGINE"] = "1"
     try:
-        from nnfbctl.cli import main as nnfb
+        from nnfbctl.commands.cli import main as nnfb
     finally:
         os.environ.pop("_NNFB_WITHOUT_ENGINE", None)
     for module in COMMAND_MODULES.get(sys.argv[1] if len(sys.argv) > 1 else "", ()):

@@ -50,9 +50,9 @@ hydra:
     chdir: false
   callbacks:
     run_folder:
-      _target_: nnfbctl.run_folder.RunFolder
+      _target_: nnfbctl.commands.run_folder.RunFolder
     sweep_summary:
-      _target_: nnfbctl.sweep.summary.SweepSummary
+      _target_: nnfbctl.commands.sweep.summary.SweepSummary
   hydra_logging:
     loggers:
       alembic:  # imported by the Optuna sweeper; its INFO lines are about database migrations

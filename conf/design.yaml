@@ -29,7 +29,7 @@ hydra:
     chdir: false
   callbacks:
     run_folder:
-      _target_: nnfbctl.run_folder.RunFolder
+      _target_: nnfbctl.commands.run_folder.RunFolder
   job_logging:
     formatters:
       simple:

@@ -35,8 +35,8 @@ if os.environ.get("_NNFB_WITHOUT_ENGINE") != "1":
 
     enable_persistent_cache()
 
+    from nnfbctl.commands.results import load_run, load_sweep
     from nnfbctl.engine.simulate import Trajectory, simulate, simulate_batch
-    from nnfbctl.results import load_run, load_sweep
 
 __all__ = ["Trajectory", "load_run", "load_sweep", "simulate", "simulate_batch"]
 __version__ = "0.1.0"

@@ -59,7 +59,7 @@ def nnfb_here(*args, cwd):
     import io
     import logging
 
-    from nnfbctl.cli import main
+    from nnfbctl.commands.cli import main
 
     out, err = io.StringIO(), io.StringIO()
     loggers = {"": logging.getLogger(), "nnfb": logging.getLogger("nnfb")}
@@ -88,7 +88,7 @@ def nnfb_here(*args, cwd):
 def viewer_env(tmp_path):
     """The environment of a viewer process: no display, and Rerun's analytics off (its config in
     a folder of the test's), so the viewer contacts no host."""
-    from nnfbctl.viewer import rerun_executable
+    from nnfbctl.commands.viewer import rerun_executable
 
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["XDG_CONFIG_HOME"] = str(tmp_path / "config")
@@ -101,7 +101,7 @@ def viewer_env(tmp_path):
 def experiment_file():
     """``write(name, text)`` puts a temporary experiment file into ``experiments/`` (removed
     after the test) and returns the name to pass as ``experiment=NAME``."""
-    from nnfbctl.paths import EXPERIMENTS_DIR
+    from nnfbctl.kernel.paths import EXPERIMENTS_DIR
 
     written = []
 

@@ -24,8 +24,8 @@ from nnfbctl.actuators.backlash import Backlash
 from nnfbctl.actuators.deadzone import Deadzone
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
-from nnfbctl.paths import CONF_DIR
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import CONF_DIR
 
 
 def test_deadzone_is_the_piecewise_map_of_catalog_1_8():

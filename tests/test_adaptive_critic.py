@@ -10,7 +10,7 @@ from conftest import nnfb
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.optimal.adaptive_critic import AdaptiveCritic
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.linear import LinearPlant
 
 

@@ -1,15 +1,15 @@
-"""Adaptive and robust controllers (CATALOG 1.3, 1.4, 3.1-3.3, 3.6): regressors, design
-equations and bad parameters (their experiments' claims: ``nnfbctl/claims/adaptive.py``)."""
+"""Adaptive and robust controllers (CATALOG 1.3, 1.4, 3.1-3.3, 3.6): regressors, design equations
+and bad parameters (their experiments' claims: ``nnfbctl/evidence/claims/adaptive.py``)."""
 
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from nnfbctl.claims import compose_experiment
 from nnfbctl.config.build import build
 from nnfbctl.controllers.adaptive.adaptive_ct import lyapunov_P
 from nnfbctl.controllers.adaptive.modeling_error import gain_condition
-from nnfbctl.errors import ConfigError
+from nnfbctl.evidence.claims import compose_experiment
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.lagrange1 import Lagrange1
 from nnfbctl.plants.linear2 import Linear2
 from nnfbctl.plants.twolink import TwoLinkArm

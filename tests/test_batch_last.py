@@ -9,7 +9,7 @@ import pytest
 from nnfbctl import simulate, simulate_batch
 from nnfbctl.controllers.nn.lewis_nn import LewisNN
 from nnfbctl.engine.batch_last import vmap_last
-from nnfbctl.noise import held_normal, key_from_seed
+from nnfbctl.kernel.noise import held_normal, key_from_seed
 from nnfbctl.plants.twolink import TwoLinkArm
 from nnfbctl.plants.world import in_world
 from nnfbctl.references.sinusoid import Sinusoid

@@ -14,14 +14,14 @@ from nnfbctl.config.compose import compose
 from nnfbctl.controllers.adaptive.adaptive_ct import AdaptiveComputedTorque
 from nnfbctl.controllers.classical.pd import PD
 from nnfbctl.controllers.nn.lewis_nn import LewisNN
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.protocols import CAPABILITIES, Controller
+from nnfbctl.kernel.pytree import component, field_values
+from nnfbctl.kernel.types import Measurement
 from nnfbctl.networks.inputs import NNInput
 from nnfbctl.networks.tuning import tracking_lyapunov
 from nnfbctl.plants.mechanical import MechanicalPlant
 from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.protocols import CAPABILITIES, Controller
-from nnfbctl.pytree import component, field_values
-from nnfbctl.types import Measurement
 
 
 @component

@@ -1,4 +1,4 @@
-"""Every claim of the sources, as declared once in ``nnfbctl/claims/`` (what it runs, each
+"""Every claim of the sources, as declared once in ``nnfbctl/evidence/claims/`` (what it runs, each
 quantity with its threshold and the threshold's origin): evaluated on its runs, each quantity
 against its threshold; the README's table of claims is the one the declarations write."""
 
@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from nnfbctl.claims import declared, table
-from nnfbctl.claims.declared import Check, Claim
-from nnfbctl.gallery import FIGURES
-from nnfbctl.paths import EXPERIMENTS_DIR
+from nnfbctl.evidence.claims import declared, table
+from nnfbctl.evidence.claims.declared import Check, Claim
+from nnfbctl.evidence.gallery import FIGURES
+from nnfbctl.kernel.paths import EXPERIMENTS_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 CLAIMS = declared.all_claims()
@@ -25,7 +25,7 @@ def test_claim_holds(name):
 
 
 def test_every_claim_names_what_it_runs_its_source_and_its_figure():
-    from nnfbctl import claims
+    from nnfbctl.evidence import claims
 
     sources = (ROOT / "docs" / "sources.md").read_text()
     for name, claim in CLAIMS.items():
@@ -44,7 +44,8 @@ def test_every_claim_names_what_it_runs_its_source_and_its_figure():
 def test_the_readme_table_is_written_from_the_declarations():
     readme = (ROOT / "README.md").read_text()
     assert table.section(readme) == table.render(CLAIMS), (
-        "the README's table of claims is not the declarations': python -m nnfbctl.claims.table")
+        "the README's table of claims is not the declarations': "
+        "python -m nnfbctl.evidence.claims.table")
 
 
 def toy(measure_function, **checks):

@@ -1,5 +1,5 @@
-"""The friction experiment from the command line (its claim: ``nnfbctl/claims/foundation.py``,
-``nn_friction``)."""
+"""The friction experiment from the command line (its claim:
+``nnfbctl/evidence/claims/foundation.py``, ``nn_friction``)."""
 
 import json
 

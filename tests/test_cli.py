@@ -139,7 +139,7 @@ def test_full_error_shows_the_traceback(tmp_path):
 def test_target_outside_package_refused_in_an_experiment_file(tmp_path):
     import shutil
 
-    from nnfbctl.paths import EXPERIMENTS_DIR
+    from nnfbctl.kernel.paths import EXPERIMENTS_DIR
 
     evil = EXPERIMENTS_DIR / "_test_evil.yaml"
     evil.write_text("# @package _global_\nplant:\n  _target_: os.system\n")

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from nnfbctl.noise import key_from_seed
+from nnfbctl.kernel.noise import key_from_seed
+from nnfbctl.kernel.pytree import leaf
 from nnfbctl.plants.nlink import NLinkArm
 from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.pytree import leaf
 from nnfbctl.record.rerun_recording import drawing_series
 
 COUNT_LOWERINGS = """
@@ -81,8 +81,8 @@ def main_hydra():
     from hydra._internal.utils import create_config_search_path
     from hydra.core.global_hydra import GlobalHydra
 
-    import nnfbctl.app  # noqa: F401  (installs the wrappers)
-    from nnfbctl.paths import CONF_DIR
+    import nnfbctl.commands.app  # noqa: F401  (installs the wrappers)
+    from nnfbctl.kernel.paths import CONF_DIR
 
     GlobalHydra.instance().clear()
     yield Hydra.create_main_hydra2(task_name="app",
@@ -123,7 +123,8 @@ def test_reading_commands_do_not_start_jax(tmp_path, command):
 
     probe = ("import sys; sys.argv = ['nnfb', %r]; import nnfb_command; "
              "main = nnfb_command.load_command(); main() if sys.argv[1] == 'ls' else None; "
-             "print(sorted(m for m in ('jax', 'nnfbctl.app', 'pandas') if m in sys.modules))")
+             "print(sorted(m for m in ('jax', 'nnfbctl.commands.app', 'pandas') "
+             "if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", probe % command], cwd=tmp_path,
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr

@@ -22,14 +22,14 @@ import numpy as np
 import pytest
 import yaml
 
-from nnfbctl.claims.declared import all_claims
 from nnfbctl.config.build import build, build_plant, controller_type, job_config
 from nnfbctl.config.compose import compose
 from nnfbctl.engine import closed_loop
 from nnfbctl.engine.simulate import logged_signals, simulate, simulate_batch
-from nnfbctl.errors import ConfigError
-from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
-from nnfbctl.protocols import CAPABILITIES, missing_capabilities
+from nnfbctl.evidence.claims.declared import all_claims
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import CONF_DIR, EXPERIMENTS_DIR
+from nnfbctl.kernel.protocols import CAPABILITIES, missing_capabilities
 
 
 def options(group):
@@ -65,7 +65,7 @@ def default_plant(plant):
 
 @functools.cache
 def controller_class(controller):
-    """The :class:`~nnfbctl.protocols.Controller` subclass a controller option builds."""
+    """The :class:`~nnfbctl.kernel.protocols.Controller` subclass a controller option builds."""
     target = yaml.safe_load((CONF_DIR / "controller" / f"{controller}.yaml").read_text())
     owner = controller_type({"_target_": target["_target_"]})
     assert owner is not None, f"controller={controller}: its factory is not a Controller's"

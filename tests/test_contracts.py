@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from conftest import nnfb
 
+from nnfbctl.commands.runner import run_simulation
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.record.diagnostics import add_pe_level
 from nnfbctl.record.metrics import compute_metrics
-from nnfbctl.runner import run_simulation
 
 SHORT = ["sim.t_final=1", "record.final_window=0.4", "record.pe_window=0.3",
          "sim.progress=false"]

@@ -18,8 +18,8 @@ from nnfbctl.config.build import job_config
 from nnfbctl.design.app import build_design
 from nnfbctl.design.method import DesignFailed, IterationLog
 from nnfbctl.design.methods.qlearning import QLearning
-from nnfbctl.linalg import mv
-from nnfbctl.paths import CONF_DIR
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.paths import CONF_DIR
 from nnfbctl.plants.linear import DiscreteLinearPlant
 
 STABILIZING_K0 = "method.K0=[[2,2]]"  # A - B K0 has spectral radius 0.905 on linear_discrete

@@ -3,7 +3,7 @@ iteration on the GHJB with a polynomial value function, and its constrained-inpu
 (Abu-Khalaf and Lewis 2005; 001's example on ``constrained_linear``): the input cost, the
 failures and refusals. Their claims (the known optimal value, CARE on a linear plant; the
 constrained case's cost, bound, region of attraction and a state the saturated LQR loses) are
-declared in ``nnfbctl/claims/designs.py`` (``ghjb_known_value``, ``pi_constrained``)."""
+declared in ``nnfbctl/evidence/claims/designs.py`` (``ghjb_known_value``, ``pi_constrained``)."""
 
 import json
 
@@ -16,7 +16,7 @@ from scipy.integrate import quad
 from nnfbctl.design.app import compute_design
 from nnfbctl.design.method import DesignFailed
 from nnfbctl.design.value_equation import input_cost
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 
 
 def designed(method, plant, **settings):

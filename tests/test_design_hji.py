@@ -3,12 +3,11 @@ CATALOG 1.9): the model against its energy balance, the design against an indepe
 Riccati solution on a linear plant, the designed controller from the command line, the tanh
 cost variant, and a gamma below what the plant admits.
 
-The L2-gain claim (from ``x(0) = 0``, ``int_0^t ||z||^2 <= gamma^2 int_0^t ||d||^2`` at every
-``t``, ``||z||^2 = x^T x + W(u)``, on the region the design was made on, with the design's
-worst-case disturbance and others) is declared in ``nnfbctl/claims/designs.py`` (``hji_rtac``);
-here the designed controller of a design folder, run by ``nnfb run`` under the plant's own
-force, keeps it too.
-"""
+The L2-gain claim (from ``x(0) = 0``, ``int_0^t ||z||^2 <= gamma^2 int_0^t ||d||^2`` at every ``t``,
+``||z||^2 = x^T x + W(u)``, on the region the design was made on, with the design's worst-case
+disturbance and others) is declared in ``nnfbctl/evidence/claims/designs.py`` (``hji_rtac``); here
+the designed controller of a design folder, run by ``nnfb run`` under the plant's own force, keeps
+it too."""
 
 import json
 
@@ -21,7 +20,7 @@ from conftest import nnfb
 from nnfbctl.design.basis import quadratic_part
 from nnfbctl.design.method import DesignFailed, IterationLog
 from nnfbctl.design.methods.hji import HJI
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.linear import LinearPlant
 from nnfbctl.plants.rtac import RTAC
 

@@ -2,7 +2,7 @@
 
 The claim (CATALOG 3.5: the gain stabilizes ``A - B K C`` and the closed loop's L2 gain is
 below ``gamma``, by the Hamiltonian test and a frequency sweep, on the F-16 and 001's unstable
-1.10) is declared in ``nnfbctl/claims/designs.py`` (``opfb_hinf``). Here: Theorem 1's
+1.10) is declared in ``nnfbctl/evidence/claims/designs.py`` (``opfb_hinf``). Here: Theorem 1's
 equations at convergence, the published first Riccati solution, the state-feedback case, the
 failures and refusals, and the designed controller on the measured output.
 """
@@ -19,7 +19,7 @@ from nnfbctl.config.build import job_config
 from nnfbctl.config.compose import compose
 from nnfbctl.design.app import build_design
 from nnfbctl.design.method import DesignFailed, IterationLog
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 
 
 def build(*overrides):

@@ -1,8 +1,8 @@
-"""``nnfb design method=orbit_transfer plant=rocket``: the costate equations against the
-gradient of the Hamiltonian written with the plant's own rate, the published optimum of Bryson
-and Ho reached by the shooting and by the program played back with ``nnfb run`` (the claim
-``orbit_transfer`` of ``nnfbctl/claims/designs.py``; here the design folder plays back as the
-claim's program), and the failures."""
+"""``nnfb design method=orbit_transfer plant=rocket``: the costate equations against the gradient of
+the Hamiltonian written with the plant's own rate, the published optimum of Bryson and Ho reached by
+the shooting and by the program played back with ``nnfb run`` (the claim ``orbit_transfer`` of
+``nnfbctl/evidence/claims/designs.py``; here the design folder plays back as the claim's program),
+and the failures."""
 
 import json
 
@@ -50,9 +50,9 @@ def design_folder(tmp_path, *overrides, code=0):
 def test_the_design_folder_plays_back_as_the_claims_program(tmp_path):
     """``nnfb design`` writes the converged shooting (its iterations, the command that plays it
     back); ``nnfb run controller=designed`` of that folder is the program the claim
-    ``orbit_transfer`` runs in-process (``nnfbctl/claims/designs.py``: Bryson and Ho's radius,
-    a circular orbit, tangential thrust escaping), sample for sample."""
-    from nnfbctl import claims
+    ``orbit_transfer`` runs in-process (``nnfbctl/evidence/claims/designs.py``: Bryson and Ho's
+    radius, a circular orbit, tangential thrust escaping), sample for sample."""
+    from nnfbctl.evidence import claims
 
     folder, result = design_folder(tmp_path)
     document = json.loads((folder / "design.json").read_text())

@@ -12,7 +12,7 @@ from test_reliability_input import assert_refused
 
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.flexjoint import FlexJoint
 from nnfbctl.plants.rled import RLED
 from nnfbctl.plants.twolink import TwoLinkArm

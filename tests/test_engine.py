@@ -88,8 +88,8 @@ def test_a_stop_signal_while_compiling_is_raised_once_the_executable_is_built():
     inside JAX (an exception there leaves its tracing state half-changed)."""
     import signal
 
-    from nnfbctl import interrupts
     from nnfbctl.engine import simulate as engine
+    from nnfbctl.kernel import interrupts
 
     def doubled_after_ctrl_c(x):
         signal.raise_signal(signal.SIGINT)

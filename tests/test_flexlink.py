@@ -10,7 +10,7 @@ from conftest import nnfb
 import nnfbctl
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.flexlink import FlexLink, clamped_free_shapes
 
 # beta_i L of the clamped-free beam as tabulated (Blevins, Formulas for Natural Frequency and

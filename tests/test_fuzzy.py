@@ -1,6 +1,6 @@
 """Fuzzy and neuro-fuzzy controllers (CATALOG 3.4 ``fuzzy``, ``fuzzy_elastic``, ``anfis``,
 the fuzzy-logic critic): the shared fuzzy pieces against independent formulas, and their
-refusals (their claims: ``nnfbctl/claims/fuzzy.py``)."""
+refusals (their claims: ``nnfbctl/evidence/claims/fuzzy.py``)."""
 
 import jax
 import jax.numpy as jnp
@@ -11,9 +11,9 @@ from test_reliability_input import assert_refused
 
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
 from nnfbctl.fuzzy_systems.membership import bell, elastic, gaussian
 from nnfbctl.fuzzy_systems.rules import RuleGrid
+from nnfbctl.kernel.errors import ConfigError
 
 # --- the shared pieces ---------------------------------------------------------------------
 

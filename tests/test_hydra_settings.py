@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 from conftest import nnfb
 
+from nnfbctl.commands.errors_cli import one_line
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
-from nnfbctl.errors_cli import one_line
+from nnfbctl.kernel.errors import ConfigError
 
 GLOBAL = "# @package _global_\n"
 
@@ -60,9 +60,9 @@ def test_log_levels_and_formats_stay_the_users():
     "~hydra.callbacks.run_folder",
     "~hydra.callbacks",
     "hydra.callbacks.run_folder=null",
-    "hydra.callbacks.run_folder._target_=nnfbctl.sweep.summary.SweepSummary",
-    "+hydra.callbacks.second._target_=nnfbctl.run_folder.RunFolder",
-    "+hydra.callbacks.second._target_=nnfbctl.sweep.summary.SweepSummary",
+    "hydra.callbacks.run_folder._target_=nnfbctl.commands.sweep.summary.SweepSummary",
+    "+hydra.callbacks.second._target_=nnfbctl.commands.run_folder.RunFolder",
+    "+hydra.callbacks.second._target_=nnfbctl.commands.sweep.summary.SweepSummary",
 ])
 def test_the_callbacks_cannot_be_removed_or_replaced(override):
     assert refusal([override]).startswith("hydra.callbacks")
@@ -183,7 +183,7 @@ def _plant_link(tmp_path, relative):
 @pytest.mark.parametrize("relative", [".nnfb.lock", ".hydra/config.yaml", ".hydra/hydra.yaml",
                                       ".hydra/overrides.yaml", "app.log"])
 def test_a_planted_link_in_a_run_folder_is_refused(tmp_path, relative):
-    from nnfbctl.run_folder import refuse_links
+    from nnfbctl.commands.run_folder import refuse_links
 
     target = _plant_link(tmp_path, f"run/{relative}")
     with pytest.raises(ConfigError) as err:
@@ -208,7 +208,7 @@ def test_a_planted_lock_link_of_a_run_and_a_sweep_keeps_its_target(tmp_path):
 
 @pytest.mark.parametrize("relative", ["multirun.yaml", "1", ".nnfb-members"])
 def test_a_planted_link_in_a_sweep_folder_is_refused(tmp_path, relative):
-    from nnfbctl.run_folder import ClaimedSweepFolder
+    from nnfbctl.commands.run_folder import ClaimedSweepFolder
 
     target = _plant_link(tmp_path, f"sweep/{relative}")
     with pytest.raises(ConfigError) as err:
@@ -235,7 +235,7 @@ def test_hydra_job_files_are_written_as_nnfb_writes(tmp_path):
     import hydra.core.utils
     from omegaconf import OmegaConf
 
-    from nnfbctl.run_folder import install, save_config
+    from nnfbctl.commands.run_folder import install, save_config
 
     install()
     assert hydra.core.utils._save_config is save_config
@@ -251,7 +251,7 @@ def test_plot_replaces_a_figure_link_instead_of_writing_its_target(tmp_path):
     result = nnfb("run", f"hydra.run.dir={run}", "sim.t_final=0.2", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     target = _plant_link(tmp_path, "run/figure.png")
-    from nnfbctl.cli import main
+    from nnfbctl.commands.cli import main
 
     assert main(["plot", str(run)]) == 0
     assert target.read_text() == "keep\n"

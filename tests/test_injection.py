@@ -5,12 +5,12 @@ import dataclasses
 
 import pytest
 
-from nnfbctl import registry
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.config.schema import GainsSchema
-from nnfbctl.errors import ConfigError
-from nnfbctl.registry import factory
+from nnfbctl.kernel import registry
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.registry import factory
 
 
 def test_a_factory_asking_for_what_its_group_is_not_given_is_refused_at_registration():

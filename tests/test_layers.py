@@ -11,16 +11,14 @@ import nnfbctl
 PACKAGE = Path(nnfbctl.__file__).parent
 
 LAYERS = (
-    ("kernel", ("errors", "types", "paths", "pytree", "linalg", "interrupts", "noise",
-                "protocols", "registry", "progress")),
+    ("kernel", ("kernel",)),
     ("engine", ("engine",)),
     ("components", ("plants", "actuators", "references", "networks", "fuzzy_systems", "controllers",
                     "design")),
     ("record", ("record", "design.folder")),
     ("config", ("config",)),
-    ("application", ("", "cli", "app", "runner", "reproduce", "tune", "runs", "viewer",
-                     "results", "sweep", "run_folder", "errors_cli", "design.app")),
-    ("documentation", ("claims", "gallery", "bench")),
+    ("application", ("", "commands", "design.app")),
+    ("documentation", ("evidence",)),
 )
 
 
@@ -123,5 +121,5 @@ def test_the_check_sees_a_cycle_and_an_upward_import():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == [["a", "b", "c"]]
     assert layer("controllers.optimal.designed")[1] == "components"
     assert layer("design.folder")[1] == "record" and layer("design.app")[1] == "application"
-    assert "registry" in GRAPH["record.figures"]  # imported inside a function
-    assert "interrupts" in GRAPH["sweep.summary"]  # from nnfbctl import interrupts
+    assert "kernel.registry" in GRAPH["record.figures"]  # imported inside a function
+    assert "kernel.interrupts" in GRAPH["commands.sweep.summary"]  # from nnfbctl.kernel import

@@ -13,7 +13,7 @@ from conftest import nnfb
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.engine.simulate import simulate
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.nlink import NLinkArm, lagrangian_terms
 from nnfbctl.plants.twolink import TwoLinkArm
 
@@ -175,7 +175,7 @@ def test_inertia_spd_and_Mdot_minus_2Vm_skew(n, links):
     "30 columns compile for 7 s; n = 9 takes the same path (the solve as loops over the "
     "columns) in make test"))])
 def test_unrolled_solve_equals_lapack(n):
-    from nnfbctl.linalg import UNROLLED_SOLVE_MAX, _spd_solve_unrolled, spd_solve
+    from nnfbctl.kernel.linalg import UNROLLED_SOLVE_MAX, _spd_solve_unrolled, spd_solve
 
     A = RNG.normal(size=(n, n))
     A = A @ A.T + 0.1 * np.eye(n)

@@ -1,18 +1,18 @@
 """The HJB-optimal, output-feedback (observer), force and digital NN controllers (CATALOG 3.4):
 their design equations, logged signals and closed loops against independent formulas, and the
-checks of their constants (their claims: ``nnfbctl/claims/networks_advanced.py``)."""
+checks of their constants (their claims: ``nnfbctl/evidence/claims/networks_advanced.py``)."""
 
 import numpy as np
 import pytest
 from conftest import nnfb
 from test_reliability_input import assert_refused
 
-from nnfbctl import claims
-from nnfbctl.claims.networks_advanced import narendra_f
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.nn.hjb_nn import hjb_design
-from nnfbctl.errors import ConfigError
+from nnfbctl.evidence import claims
+from nnfbctl.evidence.claims.networks_advanced import narendra_f
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.plants.twolink import TwoLinkModel
 
 # --- hjb_nn (002 eqs. 49-56) ---------------------------------------------------------------

@@ -10,10 +10,10 @@ from conftest import nnfb
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.base import filtered_errors
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.types import Measurement, ReferenceSample
 from nnfbctl.networks.basis import basis, grid_centers
 from nnfbctl.networks.inputs import NNInput
-from nnfbctl.types import Measurement, ReferenceSample
 
 FAMILY = ("nn_hebbian", "flnn", "nn_partitioned", "dral", "critic_nn", "hjb_nn", "nn_observer",
           "nn_discrete")

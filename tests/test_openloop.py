@@ -11,16 +11,16 @@ import pytest
 from conftest import nnfb
 from test_sweeps import member_dirs, sweep
 
+from nnfbctl.commands.runner import run_simulation
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.base import NO_STATE
 from nnfbctl.engine.simulate import simulate
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component
 from nnfbctl.plants.narendra import NarendraPlant
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component
 from nnfbctl.references.setpoint import SetPoint
-from nnfbctl.runner import run_simulation
 
 MAP = ("sim=map",)
 PLANTS = {"volterra": (), "hopfield": (), "tcnn": MAP, "hopfield_discrete": MAP,

@@ -8,7 +8,7 @@ from omegaconf import OmegaConf
 
 from nnfbctl.config import parse_once
 from nnfbctl.config.compose import compose
-from nnfbctl.paths import EXPERIMENTS_DIR
+from nnfbctl.kernel.paths import EXPERIMENTS_DIR
 
 CASES = [[], ["plant=flexjoint", "controller=nn_observer"], ["experiment=nn_friction"],
          ["plant=linear_discrete", "controller=none", "sim=map", "hydra/launcher=joblib"]]

@@ -14,9 +14,9 @@ from nnfbctl.config.build import build, build_plant, job_config
 from nnfbctl.config.compose import compose
 from nnfbctl.controllers.classical.pd import PD
 from nnfbctl.engine.simulate import simulate, simulate_batch
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.pytree import replace
 from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.pytree import replace
 from nnfbctl.references.minimum_jerk import MinimumJerk
 from nnfbctl.references.multisine import MultiSine
 from nnfbctl.references.setpoint import SetPoint

@@ -17,6 +17,9 @@ import pytest
 from conftest import nnfb
 from hydra.core.override_parser.overrides_parser import OverridesParser
 
+from nnfbctl.commands.errors_cli import one_line
+from nnfbctl.commands.runs import read_metrics
+from nnfbctl.commands.sweep.size import values_per_key
 from nnfbctl.config.build import (
     build,
     build_plant,
@@ -27,12 +30,9 @@ from nnfbctl.config.build import (
 from nnfbctl.config.compose import compose
 from nnfbctl.config.schema import SCHEMAS
 from nnfbctl.engine.simulate import simulate
-from nnfbctl.errors import ConfigError
-from nnfbctl.errors_cli import one_line
-from nnfbctl.paths import CONF_DIR
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import CONF_DIR
 from nnfbctl.record.metrics import write_metrics
-from nnfbctl.runs import read_metrics
-from nnfbctl.sweep.size import values_per_key
 
 SHORT = ("sim.t_final=0.2", "record.sinks=[metrics]")
 
@@ -389,7 +389,7 @@ def test_progress_while_composing_a_sweep_on_a_terminal(tmp_path):
 
 
 def test_message_numbers_are_short():
-    from nnfbctl.errors import show
+    from nnfbctl.kernel.errors import show
 
     assert show(1e-300) == "1e-300" and show(0.1 + 0.2) == "0.30000000000000004"
     assert show([1.5, 2, "a"]) == "[1.5, 2, 'a']" and show(10**20) == "1e+20"

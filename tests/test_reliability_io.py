@@ -51,7 +51,7 @@ def faulty_atomic_path(path, verify=None, files=None):
 
 
 atomic.atomic_path = faulty_atomic_path
-from nnfbctl.cli import main
+from nnfbctl.commands.cli import main
 
 sys.exit(main(["run", *sys.argv[3:]]))
 """
@@ -229,7 +229,7 @@ def test_a_second_run_into_a_folder_in_use_is_refused_and_touches_nothing(tmp_pa
 
 
 def test_a_sweep_into_a_folder_in_use_is_refused(tmp_path):
-    from nnfbctl.run_folder import FolderLock
+    from nnfbctl.commands.run_folder import FolderLock
 
     root = tmp_path / "multirun" / "s"
     lock = FolderLock(root, "hydra.sweep.dir").acquire()

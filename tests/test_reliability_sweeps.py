@@ -160,9 +160,9 @@ def test_members_whose_folders_cannot_be_written_fail_alone(tmp_path):
 
 
 def _built_members(tmp_path, gains, controller="pd"):
+    from nnfbctl.commands.sweep.members import Member, Phase
     from nnfbctl.config.build import build, config_text, job_config
     from nnfbctl.config.compose import compose
-    from nnfbctl.sweep.members import Member, Phase
 
     members = []
     for i, kv in enumerate(gains):
@@ -194,7 +194,7 @@ def _stacking_fails(monkeypatch, fails):
 def test_a_member_that_breaks_its_chunk_is_isolated(tmp_path, monkeypatch):
     """The chunk holding a member whose components cannot be batched is retried member by
     member: that member fails with the error, the others are simulated and written."""
-    from nnfbctl.sweep.groups import run_share
+    from nnfbctl.commands.sweep.groups import run_share
 
     bad_gain = 13.5
 
@@ -216,7 +216,7 @@ def test_a_member_that_breaks_its_chunk_is_isolated(tmp_path, monkeypatch):
 def test_an_error_of_the_whole_structure_is_not_retried_member_by_member(tmp_path, monkeypatch):
     """Every member of the failed chunk failing alone with the chunk's error: the rest of the
     group shares it and is marked failed without being tried."""
-    from nnfbctl.sweep.groups import run_share
+    from nnfbctl.commands.sweep.groups import run_share
 
     attempts = _stacking_fails(monkeypatch, lambda items: True)
     members = _built_members(tmp_path, (10, 20, 30, 40, 50, 60))
@@ -249,7 +249,7 @@ def test_a_swept_number_is_a_number_column_as_hydra_reads_it(tmp_path, written, 
     not YAML's: a column of numbers is a float column; a quoted value stays text."""
     import json
 
-    from nnfbctl.sweep.summary import collect, to_table
+    from nnfbctl.commands.sweep.summary import collect, to_table
 
     folders = []
     for i, value in enumerate(("5", written, '"abc"')):
@@ -268,7 +268,7 @@ def test_a_swept_number_is_a_number_column_as_hydra_reads_it(tmp_path, written, 
 
 
 def test_a_number_beyond_a_float_makes_a_text_column():
-    from nnfbctl.sweep.summary import to_table
+    from nnfbctl.commands.sweep.summary import to_table
 
     huge = 10 ** 400
     table = to_table([{"gains.Kv": 1}, {"gains.Kv": huge}, {"gains.Kv": None}])
@@ -367,7 +367,7 @@ def test_a_worker_dies_with_its_killed_parent(tmp_path):
 
 
 def test_a_stop_signal_while_waiting_for_a_worker_asks_it_to_stop_and_waits_on():
-    from nnfbctl.sweep.workers import share_result
+    from nnfbctl.commands.sweep.workers import share_result
 
     class Future:
         calls = 0
@@ -408,7 +408,7 @@ def write_then_signal(*args):
         os.kill(os.getpid(), int(os.environ["SIGNAL"]))
 
 parquet.write_timeseries = write_then_signal
-from nnfbctl.cli import main
+from nnfbctl.commands.cli import main
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -522,7 +522,7 @@ def test_a_run_that_keeps_nothing_is_refused(tmp_path):
 
 
 def test_a_single_run_into_a_running_sweeps_member_folder_is_refused(tmp_path):
-    from nnfbctl.run_folder import FolderLock
+    from nnfbctl.commands.run_folder import FolderLock
 
     lock = FolderLock(tmp_path / "sweep", "hydra.sweep.dir").acquire()  # as a running sweep
     try:

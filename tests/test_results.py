@@ -119,7 +119,7 @@ def test_summary_sorted_keeps_member_numbers_and_shows_errors(folders):
 ])
 def test_summary_refuses_bad_arguments_before_printing(folders, args, message, monkeypatch,
                                                       capsys):
-    from nnfbctl.cli import main
+    from nnfbctl.commands.cli import main
 
     cwd, _, _ = folders
     monkeypatch.chdir(cwd)
@@ -267,7 +267,7 @@ def test_animate_refuses_mp4_without_any_ffmpeg(folders, tmp_path, monkeypatch):
     """With no ffmpeg on PATH and none bundled, .mp4 is refused before anything is written."""
     import matplotlib
 
-    from nnfbctl.errors import ConfigError
+    from nnfbctl.kernel.errors import ConfigError
     from nnfbctl.record import figures
 
     monkeypatch.setitem(__import__("sys").modules, "imageio_ffmpeg", None)
@@ -291,7 +291,7 @@ def test_animate_refuses_a_plant_without_a_drawing(tmp_path):
 def test_gallery_writes_a_claim_figure_and_lists_every_figure_in_the_readme(tmp_path, capsys):
     from conftest import ROOT
 
-    from nnfbctl import gallery
+    from nnfbctl.evidence import gallery
 
     assert gallery.main([str(tmp_path), "feedback_linearization"]) == 0
     png = tmp_path / "feedback_linearization.png"

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from conftest import nnfb
 
+from nnfbctl.commands.runner import run_simulation
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
-from nnfbctl.errors import ConfigError
-from nnfbctl.runner import run_simulation
+from nnfbctl.kernel.errors import ConfigError
 
 
 def rocket(*overrides, controller="none"):

@@ -8,20 +8,20 @@ from pathlib import Path
 import pytest
 from conftest import nnfb
 
-from nnfbctl import registry
 from nnfbctl.config import guard
-from nnfbctl.paths import CONF_DIR
+from nnfbctl.kernel import registry
+from nnfbctl.kernel.paths import CONF_DIR
 
 PWNED = "pwned.txt"
 
 # Attribute walks from nnfb's own modules to callables they imported, and plain outsiders.
 WALKS = [
-    ("reference", "nnfbctl.cli.os.system"),
+    ("reference", "nnfbctl.commands.cli.os.system"),
     ("reference", "nnfbctl.references.sinusoid.jnp.save"),
     ("plant", "nnfbctl.plants.twolink.MechanicalPlant.create"),
     ("plant", "nnfbctl.config.build.importlib.import_module"),
     ("controller", "nnfbctl.controllers.classical.pd.PD.create.__globals__"),
-    ("controller", "nnfbctl.runner.importlib.import_module"),
+    ("controller", "nnfbctl.commands.runner.importlib.import_module"),
     ("controller", "nnfbctl.plants.twolink.TwoLinkArm.create"),  # a factory of another group
     ("controller", "os.system"),
     ("plant", "subprocess.call"),
@@ -51,10 +51,10 @@ def test_attribute_walks_are_refused_from_the_command_line(tmp_path, group, targ
 
 
 @pytest.mark.parametrize("overrides, key", [
-    (["hydra.launcher._target_=nnfbctl.cli.os.system"], "hydra.launcher._target_"),
-    (["hydra.sweeper._target_=nnfbctl.app.shutil.rmtree"], "hydra.sweeper._target_"),
+    (["hydra.launcher._target_=nnfbctl.commands.cli.os.system"], "hydra.launcher._target_"),
+    (["hydra.sweeper._target_=nnfbctl.commands.app.shutil.rmtree"], "hydra.sweeper._target_"),
     (["+hydra.callbacks.evil._target_=os.system"], "hydra.callbacks.evil._target_"),
-    (["+hydra.callbacks.evil._target_=nnfbctl.sweep.summary.Callback.__init__"],
+    (["+hydra.callbacks.evil._target_=nnfbctl.commands.sweep.summary.Callback.__init__"],
      "hydra.callbacks.evil._target_"),
     (["+hydra.sweeper.extra._target_=hydra._internal.core_plugins.basic_sweeper.BasicSweeper"],
      "hydra.sweeper.extra._target_"),
@@ -73,7 +73,7 @@ def test_hydra_node_cannot_run_code(tmp_path, overrides, key):
 
 
 @pytest.mark.parametrize("body, key", [
-    ("reference:\n  _target_: nnfbctl.cli.os.system\n  command: touch pwned.txt\n",
+    ("reference:\n  _target_: nnfbctl.commands.cli.os.system\n  command: touch pwned.txt\n",
      "reference._target_"),
     ("hydra:\n  job_logging:\n    formatters:\n      evil:\n        (): os.system\n"
      "        command: touch pwned.txt\n", "hydra.job_logging.formatters.evil.()"),
@@ -108,7 +108,7 @@ def test_ray_runtime_env_hooks_are_refused(tmp_path, experiment_file):
 
 
 def test_sweep_members_cannot_run_code(tmp_path):
-    result = nnfb("run", "-m", "reference._target_=nnfbctl.cli.os.system,os.system",
+    result = nnfb("run", "-m", "reference._target_=nnfbctl.commands.cli.os.system,os.system",
                   f"+reference.command=touch {PWNED}", "sim.t_final=0.1",
                   "hydra.sweep.dir=sweep", cwd=tmp_path)
     assert result.returncode != 0
@@ -117,11 +117,12 @@ def test_sweep_members_cannot_run_code(tmp_path):
 
 
 def test_tune_cannot_run_code(tmp_path):
-    result = nnfb("tune", "reference._target_=nnfbctl.cli.os.system",
+    result = nnfb("tune", "reference._target_=nnfbctl.commands.cli.os.system",
                   f"+reference.command=touch {PWNED}", "sim.t_final=0.1", "--steps", "1",
                   cwd=tmp_path)
     assert result.returncode == 2
-    assert "reference._target_: 'nnfbctl.cli.os.system' is refused" in _one_error_line(result)
+    line = _one_error_line(result)
+    assert "reference._target_: 'nnfbctl.commands.cli.os.system' is refused" in line
     assert not (tmp_path / PWNED).exists()
 
 
@@ -193,6 +194,6 @@ def test_hydra_plugin_classes_are_looked_up_without_attribute_walks():
     assert guard.class_in_module("hydra._internal.core_plugins.basic_launcher.BasicLauncher",
                                  guard.PLUGIN_PACKAGES) is not None
     # BasicLauncher is reachable as an attribute of the launcher module, not held by this one
-    assert guard.class_in_module("nnfbctl.sweep.batched.Launcher.mro",
+    assert guard.class_in_module("nnfbctl.commands.sweep.batched.Launcher.mro",
                                  guard.PLUGIN_PACKAGES) is None
     assert guard.class_in_module("os.PathLike", guard.PLUGIN_PACKAGES) is None

@@ -274,10 +274,10 @@ def test_worker_processes_give_the_same_members(tmp_path):
 def test_interrupted_share_keeps_what_it_finished(tmp_path):
     """Ctrl-C during a share of a sweep: the chunk running keeps its samples, the chunks not
     started are skipped, and every member still gets a metrics.json saying so."""
+    from nnfbctl.commands.sweep.groups import run_share
+    from nnfbctl.commands.sweep.members import Member, Phase
     from nnfbctl.config.build import build, config_text, job_config
     from nnfbctl.config.compose import compose
-    from nnfbctl.sweep.groups import run_share
-    from nnfbctl.sweep.members import Member, Phase
 
     members = []
     for i, kv in enumerate((10, 20, 30)):
@@ -331,9 +331,9 @@ def test_member_from_resolved_base_equals_hydra_composition():
     """A member of values built from the base resolved once is the config Hydra composes for it,
     interpolations included (sim.seed feeds world.seed and controller.seed); the base is left
     as it was."""
+    from nnfbctl.commands.sweep.members import ResolvedBase
     from nnfbctl.config.build import job_config
     from nnfbctl.config.compose import compose
-    from nnfbctl.sweep.members import ResolvedBase
 
     base = compose(["controller=nn"])
     before = job_config(base)

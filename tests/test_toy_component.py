@@ -18,13 +18,13 @@ from test_conformance import (
     run_batch,
 )
 
-from nnfbctl.claims import table
-from nnfbctl.claims.declared import Check, Claim
-from nnfbctl.claims.measures import final_rms
 from nnfbctl.config.build import build
 from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, tracking_errors
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component
+from nnfbctl.evidence.claims import table
+from nnfbctl.evidence.claims.declared import Check, Claim
+from nnfbctl.evidence.claims.measures import final_rms
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component
 
 
 @component

@@ -7,11 +7,11 @@ import pytest
 
 from nnfbctl import simulate
 from nnfbctl.controllers.base import NO_STATE
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component
 from nnfbctl.plants.twolink import TwoLinkArm, TwoLinkModel
 from nnfbctl.plants.world import in_world
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component
 from nnfbctl.references.setpoint import SetPoint
 
 rng = np.random.default_rng(42)

@@ -10,10 +10,10 @@ import pytest
 from conftest import nnfb
 from test_reliability_input import assert_refused
 
+from nnfbctl.commands.runner import run_simulation
 from nnfbctl.config.build import build
 from nnfbctl.config.compose import compose
 from nnfbctl.record.metrics import compute_metrics
-from nnfbctl.runner import run_simulation
 
 DISTURBED = ["plant=twolink", "controller=nn", "reference=lewis", "world.disturbance=sine",
              "world.disturbance_amplitude=1.0", "world.disturbance_frequency=2.0",

@@ -76,7 +76,7 @@ def test_recording_ids_name_the_folder_from_its_run_root(workspace):
 
 
 def test_latest_run_default_is_the_latest_run_holding_the_file(workspace):
-    from nnfbctl.runs import resolve_run
+    from nnfbctl.commands.runs import resolve_run
 
     cwd, run = workspace["cwd"], workspace["run"]
     plot = nnfb("plot", cwd=cwd)
@@ -271,7 +271,7 @@ def test_reproduce_within_a_tolerance(workspace, tmp_path):
 
 def test_reproduce_refuses_a_folder_another_nnfb_is_writing(workspace, tmp_path):
     """Two reproductions (or a run) into one ``-o`` folder would mix their files."""
-    from nnfbctl.run_folder import FolderLock
+    from nnfbctl.commands.run_folder import FolderLock
 
     cwd, run = workspace["cwd"], workspace["run"]
     held = FolderLock(tmp_path / "busy", "hydra.run.dir").acquire()
@@ -310,7 +310,7 @@ def test_list_verbose_shows_each_key_with_its_default_and_comment():
 def test_readme_and_bench_sweep_1000_members():
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    from nnfbctl.bench import kv_sweep
+    from nnfbctl.evidence.bench import kv_sweep
 
     readme = (ROOT / "README.md").read_text()
     command = re.search(r'nnfb run -m "(gains\.Kv=range\([^"]+)" record.sinks=\[metrics\]\s+'
@@ -342,7 +342,7 @@ def test_jax_fork_warning_is_quiet_for_subprocesses_only(tmp_path):
         "import os, subprocess, sys\n"
         "import jax.numpy as jnp\n"
         "import nnfbctl\n"
-        "from nnfbctl.cli import quiet_libraries\n"
+        "from nnfbctl.commands.cli import quiet_libraries\n"
         "jnp.ones(3).block_until_ready()\n"
         "if sys.argv[1] == 'quiet':\n"
         "    quiet_libraries()\n"
@@ -364,7 +364,7 @@ def test_jax_fork_warning_is_quiet_for_subprocesses_only(tmp_path):
 # --- the web viewer -------------------------------------------------------------------------
 
 def test_view_refuses_a_taken_port_and_picks_free_ones_by_default(workspace, monkeypatch):
-    from nnfbctl import viewer
+    from nnfbctl.commands import viewer
 
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))

@@ -1,1 +1,1 @@
-"""Hydra launcher ``hydra/launcher=batched`` (see :mod:`nnfbctl.sweep.batched`)."""
+"""Hydra launcher ``hydra/launcher=batched`` (see :mod:`nnfbctl.commands.sweep.batched`)."""

@@ -1,5 +1,5 @@
-"""Registers ``hydra/launcher=batched``; the work is in :mod:`nnfbctl.sweep.batched` (and the
-modules beside it), imported when a sweep starts: Hydra imports this module in every process, a
+"""Registers ``hydra/launcher=batched``; the work is in :mod:`nnfbctl.commands.sweep.batched` (and
+the modules beside it), imported when a sweep starts: Hydra imports this module in every process, a
 single run included."""
 
 from dataclasses import dataclass
@@ -24,10 +24,11 @@ ConfigStore.instance().store(
 
 class BatchedLauncher(Launcher):
     """Hydra looks for launchers under ``hydra_plugins``; this one hands the sweep to a
-    :class:`~nnfbctl.sweep.batched.BatchedSweep` (its options too: ``max_members``, ...)."""
+    :class:`~nnfbctl.commands.sweep.batched.BatchedSweep` (its options too: ``max_members``,
+    ...)."""
 
     def __init__(self, **options):
-        from nnfbctl.sweep.batched import BatchedSweep
+        from nnfbctl.commands.sweep.batched import BatchedSweep
 
         self.sweep = BatchedSweep(**options)
 

@@ -8,8 +8,8 @@ from functools import cache
 from typing import NamedTuple
 
 from nnfbctl.actuators.stateful import StatefulActuator
-from nnfbctl.protocols import ARBITRARY, Plant
-from nnfbctl.pytree import component, replace
+from nnfbctl.kernel.protocols import ARBITRARY, Plant
+from nnfbctl.kernel.pytree import component, replace
 
 MEASURED_OUTPUT = "actuator_out"
 

@@ -25,10 +25,10 @@ of the default ``sim.dt``.
 import jax.numpy as jnp
 
 from nnfbctl.actuators.stateful import StatefulActuator
-from nnfbctl.errors import ConfigError, require_positive, show
+from nnfbctl.kernel.errors import ConfigError, require_positive, show
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import joint_vector
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

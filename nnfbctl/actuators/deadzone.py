@@ -11,11 +11,11 @@ A static map: no state of its own.
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_positive, show
+from nnfbctl.kernel.errors import ConfigError, require_positive, show
+from nnfbctl.kernel.protocols import Actuator
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import joint_vector
-from nnfbctl.protocols import Actuator
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

@@ -1,8 +1,8 @@
 """``actuator=none``: the plant receives the command as it is."""
 
-from nnfbctl.protocols import Actuator
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.protocols import Actuator
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 
 @component

@@ -3,11 +3,11 @@ real drive), ``u = clip(v, -u_max, u_max)``."""
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import require_positive
+from nnfbctl.kernel.errors import require_positive
+from nnfbctl.kernel.protocols import Actuator
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import joint_vector
-from nnfbctl.protocols import Actuator
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

@@ -4,7 +4,7 @@ the output ``actuator_out`` (the torque sensor a backlash compensator reads)."""
 
 from abc import abstractmethod
 
-from nnfbctl.protocols import Actuator
+from nnfbctl.kernel.protocols import Actuator
 
 
 class StatefulActuator(Actuator):

@@ -1,7 +1,7 @@
 """From a composed config to components, refusing bad input before anything runs.
 
 * ``_target_`` may name only a registered component factory of its group (a config cannot run
-  code; :mod:`nnfbctl.registry`).
+  code; :mod:`nnfbctl.kernel.registry`).
 * A component node's keys are checked against its target's signature (unknown key, wrong type).
 * Values are checked by the components themselves and reported under their group's key;
   every number anywhere must be finite.
@@ -23,7 +23,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from nnfbctl.config.schema import INTEGRATORS, SCHEMAS, SINKS
 from nnfbctl.engine.simulate import sample_shapes, step_count
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     gain_matrix,
     require_integer,
@@ -31,11 +31,11 @@ from nnfbctl.errors import (
     require_seed,
     show,
 )
-from nnfbctl.paths import CONF_DIR, EXPERIMENTS_DIR
-from nnfbctl.protocols import Controller, capability_refusal, missing_capabilities
-from nnfbctl.pytree import leaf
-from nnfbctl.registry import build_component, no_such_key, resolve_target
-from nnfbctl.types import DesignDocument
+from nnfbctl.kernel.paths import CONF_DIR, EXPERIMENTS_DIR
+from nnfbctl.kernel.protocols import Controller, capability_refusal, missing_capabilities
+from nnfbctl.kernel.pytree import leaf
+from nnfbctl.kernel.registry import build_component, no_such_key, resolve_target
+from nnfbctl.kernel.types import DesignDocument
 
 COMPONENT_GROUPS = ("plant", "controller", "reference", "world", "actuator")  # of a run
 TOP_LEVEL_KEYS = (*COMPONENT_GROUPS, "gains", "sim", "record", "objective")
@@ -44,7 +44,7 @@ GLOBAL_PACKAGE = re.compile(r"^#\s*@package\s+_global_\s*$", re.MULTILINE)
 
 def check_targets(node, path=""):
     """Refuse any ``_target_`` of the job's resolved config that does not name a factory of its
-    component group (:mod:`nnfbctl.registry`); nothing else in a job is ever instantiated."""
+    component group (:mod:`nnfbctl.kernel.registry`); nothing else in a job is ever instantiated."""
     if isinstance(node, dict):
         for key, value in node.items():
             child_path = f"{path}.{key}" if path else str(key)
@@ -99,7 +99,7 @@ def check_keys(job):
 def experiment_file(name, config_sources):
     """Where Hydra found ``experiment/NAME.yaml``: the first folder of its search path that
     holds it (nnfb's own experiments are shown as ``experiments/NAME.yaml``)."""
-    from nnfbctl.paths import CONF_DIR, display_path
+    from nnfbctl.kernel.paths import CONF_DIR, display_path
 
     for source in config_sources:
         if source.get("schema") != "file":
@@ -368,7 +368,8 @@ def check_time_domain(plant, sim, choices):
 
 def controller_type(params):
     """The class of the controller ``params`` name, when its factory belongs to a
-    :class:`~nnfbctl.protocols.Controller` (its ``needs`` are then known before it is built)."""
+    :class:`~nnfbctl.kernel.protocols.Controller` (its ``needs`` are then known before it is
+    built)."""
 
     owner = resolve_target(params.get("_target_"), "controller._target_").owner
     return owner if isinstance(owner, type) and issubclass(owner, Controller) else None
@@ -409,7 +410,7 @@ def plants_offering(capability):
 
 
 def read_design_folder(folder, key):
-    """The :class:`~nnfbctl.types.DesignDocument` of the design folder ``folder`` (config key
+    """The :class:`~nnfbctl.kernel.types.DesignDocument` of the design folder ``folder`` (config key
     ``key``), for a controller that runs a design."""
     from nnfbctl.design.folder import read_design
 

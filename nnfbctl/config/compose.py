@@ -6,7 +6,7 @@ from hydra.core.global_hydra import GlobalHydra
 
 from nnfbctl.config import guard, parse_once
 from nnfbctl.config.schema import register
-from nnfbctl.paths import CONF_DIR
+from nnfbctl.kernel.paths import CONF_DIR
 
 
 def compose(overrides=(), config_name="config"):

@@ -29,7 +29,7 @@ import re
 from omegaconf import DictConfig, ListConfig
 
 from nnfbctl.config import hydra_settings
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 
 OPTION_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
 PLUGIN_PACKAGES = ("hydra.", "hydra_plugins.", "nnfbctl.", "optuna.")

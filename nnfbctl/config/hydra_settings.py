@@ -29,8 +29,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from nnfbctl.errors import ConfigError
-from nnfbctl.paths import CONF_DIR, display_path
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import CONF_DIR, display_path
 
 PRIMARY_CONFIGS = ("config", "design")
 NNFB_CALLBACKS = ("run_folder", "sweep_summary")  # the names conf/ gives nnfb's callbacks

@@ -4,7 +4,7 @@
 signals ``zeta1 = qd'' + Lam edot``, ``zeta2 = qd' + Lam e`` with which the function every
 controller of the sources estimates reads ``f = M zeta1 + Vm zeta2 + G + F`` (002 eq. 21).
 
-The contract every controller implements is :class:`nnfbctl.protocols.Controller`; the laws
+The contract every controller implements is :class:`nnfbctl.kernel.protocols.Controller`; the laws
 on the filtered error derive from :class:`FilteredErrorController`, which logs ``e`` and ``r``.
 """
 
@@ -16,7 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     allowed,
     gain_matrix,
@@ -24,9 +24,9 @@ from nnfbctl.errors import (
     require_number,
     show,
 )
-from nnfbctl.linalg import mv
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import leaf
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import leaf
 
 NO_STATE = leaf(np.zeros(0))
 

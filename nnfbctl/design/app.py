@@ -12,16 +12,17 @@ import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
-from nnfbctl import interrupts, run_folder
+from nnfbctl.commands import run_folder
+from nnfbctl.commands.errors_cli import one_line, run_and_report
 from nnfbctl.config import guard, parse_once
 from nnfbctl.config.build import build_component, check_finite, check_targets, job_config
 from nnfbctl.config.schema import register
 from nnfbctl.design.folder import write_design_folder
 from nnfbctl.design.linear_quadratic import linear_closed_loop
 from nnfbctl.design.method import DesignFailed, IterationLog
-from nnfbctl.errors import ConfigError
-from nnfbctl.errors_cli import one_line, run_and_report
-from nnfbctl.paths import CONF_DIR, display_path
+from nnfbctl.kernel import interrupts
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import CONF_DIR, display_path
 from nnfbctl.record.versions import versions
 
 register()
@@ -43,7 +44,7 @@ class Stopped(Exception):
 
 def build_design(job):
     """The plant and the method of a design job, checked (a refused config raises
-    :class:`~nnfbctl.errors.ConfigError`)."""
+    :class:`~nnfbctl.kernel.errors.ConfigError`)."""
     for key in job:
         if key not in DESIGN_GROUPS:
             raise ConfigError(key, f"no such key; allowed: {', '.join(DESIGN_GROUPS)}")

@@ -10,8 +10,8 @@ import itertools
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, show
-from nnfbctl.pytree import component, static
+from nnfbctl.kernel.errors import ConfigError, show
+from nnfbctl.kernel.pytree import component, static
 
 
 def monomials(n_states, degrees):

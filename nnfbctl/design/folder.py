@@ -113,10 +113,10 @@ def write_convergence_figure(path, rows, title, files):
 
 
 def read_design(folder, key="controller.design"):
-    """``design.json`` of ``folder``; a :class:`~nnfbctl.errors.ConfigError` under ``key`` if
+    """``design.json`` of ``folder``; a :class:`~nnfbctl.kernel.errors.ConfigError` under ``key`` if
     it is missing or the design failed."""
-    from nnfbctl.errors import ConfigError
-    from nnfbctl.paths import display_path
+    from nnfbctl.kernel.errors import ConfigError
+    from nnfbctl.kernel.paths import display_path
 
     path = Path(folder) / "design.json"
     if not path.is_file():

@@ -15,10 +15,10 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.linalg import solve_discrete_lyapunov
 
-from nnfbctl import registry
 from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, plant_error
 from nnfbctl.design.policies import StateFeedback
-from nnfbctl.errors import (
+from nnfbctl.kernel import registry
+from nnfbctl.kernel.errors import (
     MAX_ITERATIONS,
     ConfigError,
     numeric_array,

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
 
 log = logging.getLogger("nnfb")
 

@@ -20,8 +20,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.design.basis import PolynomialBasis
-from nnfbctl.linalg import mv, spd_solve, tmv
-from nnfbctl.pytree import component, static
+from nnfbctl.kernel.linalg import mv, spd_solve, tmv
+from nnfbctl.kernel.pytree import component, static
 
 
 def greedy_control(grad_V, g, R, u_max=None):
@@ -162,7 +162,7 @@ def policy_from_json(spec, dims=None, where="design.json"):
     :data:`POLICIES` with exactly its fields, every number finite, and, with ``dims``
     (``{"n": states, "m": inputs, "p": measured outputs}`` of the plant), every array of the
     law's shape."""
-    from nnfbctl.errors import ConfigError
+    from nnfbctl.kernel.errors import ConfigError
 
     def refuse(field, message):
         return ConfigError(where, f"controller.{field}: {message}", absolute=True)

@@ -21,12 +21,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl import interrupts
 from nnfbctl.engine import closed_loop, statistics
 from nnfbctl.engine.batch_last import vmap_last
 from nnfbctl.engine.integrators import STEPPERS
-from nnfbctl.errors import ConfigError, show
-from nnfbctl.pytree import leaf
+from nnfbctl.kernel import interrupts
+from nnfbctl.kernel.errors import ConfigError, show
+from nnfbctl.kernel.pytree import leaf
 
 MAX_SEGMENT_BLOCKS = 256
 MIN_SEGMENT_BLOCKS = 8

@@ -19,10 +19,10 @@ as its basis (a one-layer NN with vector thresholds). Config::
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, require_integer, show
 from nnfbctl.fuzzy_systems.membership import KINDS, TINY, initial_parameters
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component, static
+from nnfbctl.kernel.errors import ConfigError, numeric_array, require_integer, show
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component, static
 
 SIGNALS = ("e", "edot", "r", "q", "qdot", "qd", "qd_dot", "qd_ddot", "zeta1", "zeta2")
 MAX_RULES = 4096

@@ -20,8 +20,8 @@ keeps his parameters in their constraint sets), so widths stay positive and boun
 import jax
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, show
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.linalg import mv
 
 
 def tuning_gains(Kw, kw, gains, names, bound_ratio):

@@ -12,7 +12,7 @@ of the NN input as Table 1's ``V(0)`` does.
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, show
+from nnfbctl.kernel.errors import ConfigError, numeric_array, show
 from nnfbctl.networks.sigmoid import sigmoid_layer
 
 

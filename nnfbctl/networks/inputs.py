@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.protocols import require
 from nnfbctl.networks.sigmoid import with_bias
-from nnfbctl.protocols import require
 
 KINDS = ("plain", "preprocessed")
 

@@ -10,8 +10,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.linalg import tmv
-from nnfbctl.pytree import leaf
+from nnfbctl.kernel.linalg import tmv
+from nnfbctl.kernel.pytree import leaf
 
 
 def sigmoid_layer(V, x):

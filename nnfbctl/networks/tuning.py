@@ -10,7 +10,7 @@
 
 import jax.numpy as jnp
 
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.linalg import mv
 
 
 def robustifying_term(Kz, Zm, weight_norms, r):

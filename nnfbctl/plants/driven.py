@@ -15,11 +15,11 @@ import inspect
 from abc import abstractmethod
 from typing import ClassVar
 
-from nnfbctl.errors import require_positive
+from nnfbctl.kernel.errors import require_positive
+from nnfbctl.kernel.protocols import Plant
+from nnfbctl.kernel.pytree import replace
 from nnfbctl.plants.mechanical import joint_vector
 from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.protocols import Plant
-from nnfbctl.pytree import replace
 
 
 def with_arm_keys(function):

@@ -50,12 +50,12 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.optimize import brentq
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.protocols import Plant
+from nnfbctl.kernel.pytree import component, replace, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import RigidBodyModel, joint_vector
 from nnfbctl.plants.world import World
-from nnfbctl.protocols import Plant
-from nnfbctl.pytree import component, replace, static
-from nnfbctl.registry import factory
 
 MODE_COUNTS = (1, 2)
 QUADRATURE_POINTS = 64

@@ -24,11 +24,11 @@ from ``controller=none`` adds ``-u^T v``, which is not in the logged value.
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, require_positive, show
+from nnfbctl.kernel.errors import ConfigError, numeric_array, require_positive, show
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.state_space import StateSpacePlant, state_vector
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 DEFAULT_WEIGHTS = ((0.5, 1.5), (1.5, 0.5))
 

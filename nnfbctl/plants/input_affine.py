@@ -15,7 +15,7 @@ from abc import abstractmethod
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.linalg import mv
 from nnfbctl.plants.state_space import StateSpacePlant
 
 

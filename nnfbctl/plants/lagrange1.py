@@ -10,10 +10,10 @@ Linear in the parameters ``theta = [c1, c2, Fc, k1, k3]`` with the regressor
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import require_positive
+from nnfbctl.kernel.errors import require_positive
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import MechanicalPlant, UnitInertiaModel
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 PARAMETERS = ("c1", "c2", "Fc", "k1", "k3")
 

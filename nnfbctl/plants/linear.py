@@ -12,13 +12,13 @@ the constrained-input plant of 1.10, ``plant=constrained_linear``).
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, show
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import ConfigError, numeric_array, show
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import require_above, state_vector
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 def matrix(key, value, rows=None, columns=None):

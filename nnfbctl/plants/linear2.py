@@ -9,9 +9,9 @@ the unit-inertia term ``zeta1``.
 
 import jax.numpy as jnp
 
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import MechanicalPlant, UnitInertiaModel
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 PARAMETERS = ("a1", "a2")
 

@@ -12,12 +12,12 @@ from abc import ABC, abstractmethod
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, per_entry
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import ConfigError, per_entry
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.protocols import ARBITRARY, Plant
+from nnfbctl.kernel.pytree import component, leaf, replace
+from nnfbctl.kernel.types import Measurement
 from nnfbctl.plants.world import World
-from nnfbctl.protocols import ARBITRARY, Plant
-from nnfbctl.pytree import component, leaf, replace
-from nnfbctl.types import Measurement
 
 
 def solve_inertia(M, b):

@@ -8,17 +8,17 @@ controllers of the sources are usually shown on (001 gives the form, not an exam
 in state form ``x_k = (y_k, y_{k-1})``, ``g(x) = (1, 0)``. It is tracked: ``q = y_k`` is the
 output a reference's ``qd`` is compared with (``e = qd - q``), and ``q_prev = y_{k-1}`` is
 measured too, so a discrete-time law reading ``q`` and ``q_prev`` runs on it (its state
-updated by :meth:`~nnfbctl.protocols.Controller.discrete_update` once per step, ``sim=map``):
+updated by :meth:`~nnfbctl.kernel.protocols.Controller.discrete_update` once per step, ``sim=map``):
 ``controller=nn_discrete_dt``, 002 Table 3 in discrete time.
 Unforced, its equilibria are ``y = 0, 0.5, 2`` (for c = 2.5).
 """
 
 import jax.numpy as jnp
 
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.state_space import StateSpacePlant, state_vector
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

@@ -14,11 +14,11 @@ For the cost ``int (x^T x + u^2) dt`` (``Q = I``, ``R = 1``) the optimal value i
 
 import jax.numpy as jnp
 
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import state_vector
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 def input_coefficient(x1):

@@ -35,8 +35,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, require_integer, require_nonnegative, require_positive
-from nnfbctl.linalg import mv, spd_solve
+from nnfbctl.kernel.errors import (
+    ConfigError,
+    require_integer,
+    require_nonnegative,
+    require_positive,
+)
+from nnfbctl.kernel.linalg import mv, spd_solve
+from nnfbctl.kernel.pytree import component, replace, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import (
     ARM_UNITS,
     MechanicalPlant,
@@ -44,8 +51,6 @@ from nnfbctl.plants.mechanical import (
     joint_vector,
     solve_inertia,
 )
-from nnfbctl.pytree import component, replace, static
-from nnfbctl.registry import factory
 
 LINKS = ("point", "rod")
 # parameter name prefix -> the model field holding one value per link, in parameter order
@@ -142,7 +147,7 @@ class NLinkModel(RigidBodyModel):
 
     def forward_dynamics(self, q, qdot, tau):
         """``qddot = M^{-1} (tau - Vm qdot - G - F)``, the Coriolis vector without ``Vm``, the
-        solve unrolled (:func:`~nnfbctl.linalg.spd_solve`; ``twolink``'s closed form for two
+        solve unrolled (:func:`~nnfbctl.kernel.linalg.spd_solve`; ``twolink``'s closed form for two
         links)."""
         rhs = tau - self.coriolis(q, qdot) - self.G(q) - self.F(qdot)
         if self.n_joints <= 2:

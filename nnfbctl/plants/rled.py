@@ -24,11 +24,11 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.driven import DrivenArm, positive_per_joint, with_arm_keys
 from nnfbctl.plants.mechanical import MechanicalPlant, joint_vector
 from nnfbctl.plants.twolink import TwoLinkArm
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 class ElectricMeasurement(NamedTuple):

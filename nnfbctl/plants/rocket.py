@@ -32,17 +32,17 @@ on a circular orbit).
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     require_nonnegative,
     require_number,
     require_positive,
     show,
 )
+from nnfbctl.kernel.pytree import component, leaf
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.state_space import StateSpacePlant
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component, leaf
-from nnfbctl.registry import factory
 
 
 @component

@@ -27,13 +27,13 @@ disturbance adds to ``u`` as on every plant.
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import state_vector
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 FORCES = ("none", "decaying_sine")
 

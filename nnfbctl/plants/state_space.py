@@ -17,15 +17,15 @@ from functools import cache
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, per_entry, show
-from nnfbctl.protocols import Plant
-from nnfbctl.pytree import replace
+from nnfbctl.kernel.errors import ConfigError, numeric_array, per_entry, show
+from nnfbctl.kernel.protocols import Plant
+from nnfbctl.kernel.pytree import replace
 
 
 @cache
 def measurement_type(outputs):
     """The named tuple of a plant's outputs (a pytree, like
-    :class:`~nnfbctl.types.Measurement`)."""
+    :class:`~nnfbctl.kernel.types.Measurement`)."""
     return namedtuple("Outputs", outputs)
 
 

@@ -20,11 +20,11 @@ so its largest Lyapunov exponent over a stretch of steps is the larger of the me
 import jax
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.state_space import StateSpacePlant
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

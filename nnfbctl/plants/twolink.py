@@ -11,10 +11,10 @@ Angles are measured from the horizontal, so gravity acts through ``cos``.
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import require_nonnegative, require_positive
+from nnfbctl.kernel.errors import require_nonnegative, require_positive
+from nnfbctl.kernel.pytree import component, leaf, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import ARM_UNITS, MechanicalPlant, RigidBodyModel, joint_values
-from nnfbctl.pytree import component, leaf, static
-from nnfbctl.registry import factory
 
 MASSES = ("m1", "m2")
 FRICTION = ("fv1", "fv2", "fc1", "fc2")

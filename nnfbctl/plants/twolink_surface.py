@@ -33,14 +33,14 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, show
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.protocols import Plant
+from nnfbctl.kernel.pytree import component, replace
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import solve_inertia
 from nnfbctl.plants.twolink import TwoLinkArm, TwoLinkModel
 from nnfbctl.plants.world import World
-from nnfbctl.protocols import Plant
-from nnfbctl.pytree import component, replace
-from nnfbctl.registry import factory
 
 ELBOWS = {"up": 1.0, "down": -1.0}
 

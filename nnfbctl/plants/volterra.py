@@ -18,11 +18,11 @@ overcrowding ``x* = (c/d, a/b)`` and ``lyapunov`` is Volterra's first integral
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive, show
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.state_space import StateSpacePlant, state_vector
 from nnfbctl.plants.world import World
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

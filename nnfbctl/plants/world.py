@@ -16,10 +16,10 @@ number of inputs, its outputs, whether it has a payload) and raises errors under
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, require_nonnegative, require_positive, require_seed
-from nnfbctl.noise import held_normal, held_uniform, key_from_seed
-from nnfbctl.pytree import component, leaf, replace, static
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import ConfigError, require_nonnegative, require_positive, require_seed
+from nnfbctl.kernel.noise import held_normal, held_uniform, key_from_seed
+from nnfbctl.kernel.pytree import component, leaf, replace, static
+from nnfbctl.kernel.registry import factory
 
 DISTURBANCES = ("none", "sine", "noise")
 

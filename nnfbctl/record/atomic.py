@@ -8,7 +8,7 @@ import stat
 from contextlib import contextmanager
 from pathlib import Path
 
-from nnfbctl.paths import display_path
+from nnfbctl.kernel.paths import display_path
 
 
 class WriteError(OSError):

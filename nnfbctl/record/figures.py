@@ -7,16 +7,15 @@
   norms and estimates), labelled by what differs between them (controller, overridden values).
 * :func:`animate`: the arm's motion (actual and desired) as a GIF or an MP4.
 
-The figures are built from :func:`nnfbctl.results.load_run` frames and returned before saving,
-so they can be inspected or restyled; :func:`save` writes them (creating the folder).
-"""
+The figures are built from :func:`nnfbctl.commands.results.load_run` frames and returned before
+saving, so they can be inspected or restyled; :func:`save` writes them (creating the folder)."""
 
 from pathlib import Path
 
 import numpy as np
 
-from nnfbctl.errors import ConfigError
-from nnfbctl.protocols import ARBITRARY
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.protocols import ARBITRARY
 from nnfbctl.record.atomic import atomic_path
 from nnfbctl.record.read import split_override
 
@@ -131,7 +130,7 @@ def tracked_output(frame):
 
 
 def run_figure(frame):
-    """The figure of one run (a :func:`nnfbctl.results.load_run` frame), not saved: the
+    """The figure of one run (a :func:`nnfbctl.commands.results.load_run` frame), not saved: the
     tracked output against the reference, the error and the input for a tracking run, the
     outputs and the input of an open-loop one, then the learning signals and diagnostics."""
     plt = pyplot()
@@ -361,7 +360,7 @@ def arm_drawing(frame):
     """:func:`arm_points` and the unit of their coordinates (the plant's ``drawing_unit``)."""
     import jax
 
-    from nnfbctl.registry import build_component
+    from nnfbctl.kernel.registry import build_component
 
     plant = build_component(frame.attrs["config"]["plant"], "plant")
     if not plant.can_draw():

@@ -6,8 +6,8 @@ ls``, ``nnfb summary``) mark such a folder ``unreadable`` and go on."""
 import json
 from pathlib import Path
 
-from nnfbctl.errors import ConfigError
-from nnfbctl.paths import display_path
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import display_path
 
 MAX_METADATA_BYTES = 64 * 2**20  # a metrics.json or overrides.yaml larger than this is not ours
 

@@ -6,7 +6,7 @@ qd_i), ``/outputs/<name>`` (the plant's other outputs), ``/error/<name>`` (the t
 e and r), ``/input/<name>`` (tau), ``/learning/<signal>`` (the controller's signals and
 diagnostics: weight norms, estimates, NN output), ``/arm`` (2-D drawing of the mechanism, for
 plants that have one), ``/phase/<b>_vs_<a>`` (phase portraits of the plant's
-:meth:`~nnfbctl.protocols.Plant.phase_planes`: the whole orbit, static, and the point at each
+:meth:`~nnfbctl.kernel.protocols.Plant.phase_planes`: the whole orbit, static, and the point at each
 time) and ``/config`` (the resolved config, static). A plant without a tracked coordinate has
 no ``/joint_i`` entities; its outputs go to ``/outputs``.
 

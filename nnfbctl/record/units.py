@@ -4,7 +4,7 @@ output, the filtered error ``r = edot + Lam e`` in that unit per second, the act
 and output in the input's unit, time in s. A controller's own signals and the diagnostics
 (weight norms, estimates, Lyapunov functions) are in arbitrary units."""
 
-from nnfbctl.protocols import ARBITRARY
+from nnfbctl.kernel.protocols import ARBITRARY
 
 TIME_UNIT = "s"
 

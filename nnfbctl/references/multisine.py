@@ -11,12 +11,12 @@ identifies two and a set-point one.
 import jax.numpy as jnp
 import numpy as np
 
-from nnfbctl.errors import ConfigError, numeric_array, show
-from nnfbctl.protocols import Reference
-from nnfbctl.pytree import component, leaf
+from nnfbctl.kernel.errors import ConfigError, numeric_array, show
+from nnfbctl.kernel.protocols import Reference
+from nnfbctl.kernel.pytree import component, leaf
+from nnfbctl.kernel.registry import factory
+from nnfbctl.kernel.types import ReferenceSample
 from nnfbctl.references.sinusoid import joint_array, sine_wave
-from nnfbctl.registry import factory
-from nnfbctl.types import ReferenceSample
 
 
 def term_array(key, value, n):

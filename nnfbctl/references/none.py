@@ -4,9 +4,9 @@ option; the build gives it to such a plant whatever ``reference`` the config nam
 
 import jax.numpy as jnp
 
-from nnfbctl.protocols import Reference
-from nnfbctl.pytree import component
-from nnfbctl.types import ReferenceSample
+from nnfbctl.kernel.protocols import Reference
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.types import ReferenceSample
 
 
 @component

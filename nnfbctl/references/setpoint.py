@@ -2,11 +2,11 @@
 
 import jax.numpy as jnp
 
-from nnfbctl.protocols import Reference
-from nnfbctl.pytree import component
+from nnfbctl.kernel.protocols import Reference
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
+from nnfbctl.kernel.types import ReferenceSample
 from nnfbctl.references.sinusoid import joint_array
-from nnfbctl.registry import factory
-from nnfbctl.types import ReferenceSample
 
 
 @component

@@ -8,11 +8,11 @@ import math
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import ConfigError, numeric_array, show
-from nnfbctl.protocols import Reference
-from nnfbctl.pytree import component, leaf
-from nnfbctl.registry import factory
-from nnfbctl.types import ReferenceSample
+from nnfbctl.kernel.errors import ConfigError, numeric_array, show
+from nnfbctl.kernel.protocols import Reference
+from nnfbctl.kernel.pytree import component, leaf
+from nnfbctl.kernel.registry import factory
+from nnfbctl.kernel.types import ReferenceSample
 
 
 def joint_array(key, value, n):

@@ -20,12 +20,12 @@ piecewise constant.
 
 import jax.numpy as jnp
 
-from nnfbctl.errors import require_positive
-from nnfbctl.protocols import Reference
-from nnfbctl.pytree import component
+from nnfbctl.kernel.errors import require_positive
+from nnfbctl.kernel.protocols import Reference
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
+from nnfbctl.kernel.types import ReferenceSample
 from nnfbctl.references.sinusoid import joint_array
-from nnfbctl.registry import factory
-from nnfbctl.types import ReferenceSample
 
 
 @component

@@ -27,12 +27,12 @@ from nnfbctl.controllers.base import (
     filtered_errors,
     parameter_vector,
 )
-from nnfbctl.errors import ConfigError, numeric_array, show
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import ConfigError, numeric_array, show
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.protocols import zero_rate
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import solve_inertia
-from nnfbctl.protocols import zero_rate
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 
 def error_system(Kp, Kv):

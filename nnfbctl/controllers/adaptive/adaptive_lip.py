@@ -34,9 +34,9 @@ from nnfbctl.controllers.base import (
     filtered_errors,
     parameter_vector,
 )
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 
 
 @component

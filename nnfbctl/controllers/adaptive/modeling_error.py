@@ -31,11 +31,11 @@ from nnfbctl.controllers.base import (
     largest_over_run,
     parameter_vector,
 )
-from nnfbctl.errors import require_nonnegative, require_positive
-from nnfbctl.linalg import mv
-from nnfbctl.protocols import zero_rate
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import require_nonnegative, require_positive
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.protocols import zero_rate
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 
 def model_bounds(model, samples=65):

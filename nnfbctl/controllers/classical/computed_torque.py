@@ -11,10 +11,10 @@ stays bounded but does not vanish.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, tracking_errors
-from nnfbctl.errors import ConfigError
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 
 
 @component

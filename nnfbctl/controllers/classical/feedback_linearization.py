@@ -9,9 +9,9 @@ the known function is ``f = M zeta1 + Vm zeta2 + G + F`` (002 eq. 21), so
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, filtered_errors
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 
 @component

@@ -9,10 +9,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import NO_STATE, FilteredErrorController, tracking_errors
-from nnfbctl.errors import gain_matrix
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component, leaf, static
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import gain_matrix
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component, leaf, static
+from nnfbctl.kernel.registry import factory
 
 
 @component

@@ -27,9 +27,9 @@ from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.fuzzy_systems.membership import KINDS, bounded_parameters, membership_signals
 from nnfbctl.fuzzy_systems.rules import DEFAULT_RULES, RuleGrid, rule_inputs
 from nnfbctl.fuzzy_systems.tuning import project, tuned_rates, tuning_gains
-from nnfbctl.linalg import mv, tmv
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 
 @component

@@ -35,13 +35,13 @@ output (``inertia_estimate``, ``velocity_estimate``, ``remainder_estimate``), th
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
-from nnfbctl.errors import gain_matrix
 from nnfbctl.fuzzy_systems.membership import KINDS, bounded_parameters, membership_signals
 from nnfbctl.fuzzy_systems.rules import RuleGrid, rule_inputs
 from nnfbctl.fuzzy_systems.tuning import project, tuned_rates, tuning_gains
-from nnfbctl.linalg import mv, tmv
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import gain_matrix
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 
 # subsystem -> (the signals of its consequents, its default rule grid)
 SUBSYSTEMS = {

@@ -31,11 +31,11 @@ import jax
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
-from nnfbctl.errors import require_nonnegative, require_positive
 from nnfbctl.fuzzy_systems.rules import DEFAULT_RULES, RuleGrid, rule_inputs
-from nnfbctl.linalg import mv, tmv
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import require_nonnegative, require_positive
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 DEFAULT_CRITIC_RULES = {"r": {"sets": 3, "range": [-1.0, 1.0]}}
 

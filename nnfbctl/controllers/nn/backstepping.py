@@ -45,13 +45,13 @@ from nnfbctl.controllers.nn.lewis_nn import (
     initial_hidden_weights,
     tuned_net,
 )
-from nnfbctl.errors import gain_matrix, require_positive, require_seed
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.errors import gain_matrix, require_positive, require_seed
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.inputs import plain_input
 from nnfbctl.networks.sigmoid import with_bias
 from nnfbctl.plants.driven import positive_per_joint
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 NET_KEYS = ("hidden", "F", "G", "kappa", "Kz", "Zm")
 

@@ -10,8 +10,8 @@ tuning, tracking signals and diagnostics are its own, kept under ``z["tracking"]
 import jax.numpy as jnp
 
 from nnfbctl.actuators.actuated import actuator_of
-from nnfbctl.errors import ConfigError
-from nnfbctl.protocols import Controller
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.protocols import Controller
 
 TRACKING_LAWS = ("nn", "pd")
 

@@ -25,13 +25,13 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.lewis_nn import check_robust_gains, initial_hidden_weights
-from nnfbctl.errors import require_positive
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.errors import require_positive
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.inputs import NNInput
 from nnfbctl.networks.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.networks.tuning import robustifying_term
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 
 @component

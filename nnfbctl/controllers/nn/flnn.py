@@ -25,13 +25,13 @@ import numpy as np
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.lewis_nn import OneLayerGains, check_robust_gains
-from nnfbctl.errors import ConfigError, per_entry, require_integer, require_positive, show
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.errors import ConfigError, per_entry, require_integer, require_positive, show
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.basis import BASES, basis, grid_centers
 from nnfbctl.networks.inputs import NNInput
 from nnfbctl.networks.tuning import e_modification, robustifying_term, tracking_lyapunov
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 MAX_BASIS = 20000
 

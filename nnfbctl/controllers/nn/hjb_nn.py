@@ -35,7 +35,7 @@ import scipy.linalg
 
 from nnfbctl.controllers.base import FilteredErrorController, tracking_errors
 from nnfbctl.controllers.nn.lewis_nn import OneLayerGains
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     gain_matrix,
     require_integer,
@@ -44,7 +44,9 @@ from nnfbctl.errors import (
     require_seed,
     show,
 )
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.fixed_basis import (
     basis,
     one_layer_rate,
@@ -54,8 +56,6 @@ from nnfbctl.networks.fixed_basis import (
 from nnfbctl.networks.inputs import plain_input
 from nnfbctl.networks.sigmoid import random_hidden_weights
 from nnfbctl.networks.tuning import robustifying_term
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 def hjb_design(Q11, Q12, Q22, Z, R=None):

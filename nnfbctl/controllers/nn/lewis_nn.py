@@ -40,13 +40,18 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.ultimate_bound import reference_bound, ultimate_bound
-from nnfbctl.errors import require_integer, require_nonnegative, require_positive, require_seed
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.errors import (
+    require_integer,
+    require_nonnegative,
+    require_positive,
+    require_seed,
+)
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component, leaf, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.inputs import NNInput
 from nnfbctl.networks.sigmoid import random_hidden_weights, sigmoid_layer
 from nnfbctl.networks.tuning import TUNING_RATES, robustifying_term, tracking_lyapunov
-from nnfbctl.pytree import component, leaf, static
-from nnfbctl.registry import factory
 
 log = logging.getLogger("nnfb")
 

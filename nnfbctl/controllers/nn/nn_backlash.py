@@ -31,11 +31,11 @@ from nnfbctl.controllers.nn.compensation import (
     require_actuator,
     tracking_law,
 )
-from nnfbctl.errors import require_integer, require_nonnegative, require_positive
-from nnfbctl.linalg import tmv
+from nnfbctl.kernel.errors import require_integer, require_nonnegative, require_positive
+from nnfbctl.kernel.linalg import tmv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.sigmoid import random_hidden_weights, sigmoid_layer, with_bias
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

@@ -41,10 +41,15 @@ from nnfbctl.controllers.nn.compensation import (
     require_actuator,
     tracking_law,
 )
-from nnfbctl.errors import ConfigError, require_integer, require_nonnegative, require_positive
+from nnfbctl.kernel.errors import (
+    ConfigError,
+    require_integer,
+    require_nonnegative,
+    require_positive,
+)
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.sigmoid import sigmoid_layer, with_bias
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 JUMP_TERMS = 4  # 1, w/s, step(w), (w/s) step(w)
 

@@ -69,7 +69,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from nnfbctl.controllers.base import FilteredErrorController, tracking_errors
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     gain_matrix,
     require_integer,
@@ -78,13 +78,13 @@ from nnfbctl.errors import (
     require_seed,
     show,
 )
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.fixed_basis import basis
 from nnfbctl.networks.inputs import plain_input
 from nnfbctl.networks.sigmoid import random_hidden_weights, with_bias
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 
 def spectral_norm_identity_minus(alpha, v):

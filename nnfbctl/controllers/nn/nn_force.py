@@ -29,17 +29,17 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.controllers.nn.lewis_nn import NetGains, tuned_net
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     require_integer,
     require_nonnegative,
     require_positive,
     require_seed,
 )
-from nnfbctl.linalg import mv
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.inputs import plain_input
 from nnfbctl.networks.sigmoid import random_hidden_weights
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 SURFACE_OUTPUTS = ("y", "ydot", "joint_q", "force")
 

@@ -34,19 +34,19 @@ import jax.numpy as jnp
 
 from nnfbctl.controllers.base import FilteredErrorController
 from nnfbctl.controllers.nn.lewis_nn import LewisNN
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     require_integer,
     require_nonnegative,
     require_positive,
     require_seed,
 )
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
+from nnfbctl.kernel.types import Measurement
 from nnfbctl.networks.fixed_basis import basis, safe_norm
 from nnfbctl.networks.sigmoid import random_hidden_weights
 from nnfbctl.plants.mechanical import solve_inertia
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
-from nnfbctl.types import Measurement
 
 
 @component

@@ -30,7 +30,7 @@ import numpy as np
 
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.nn.lewis_nn import NetGains, check_robust_gains
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     require_integer,
     require_nonnegative,
@@ -38,13 +38,13 @@ from nnfbctl.errors import (
     require_seed,
     show,
 )
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.protocols import require
+from nnfbctl.kernel.pytree import component, static
+from nnfbctl.kernel.registry import factory
 from nnfbctl.networks.inputs import NNInput
 from nnfbctl.networks.sigmoid import sigmoid_layer, with_bias
 from nnfbctl.networks.tuning import backprop_rates, robustifying_term, tracking_lyapunov
-from nnfbctl.protocols import require
-from nnfbctl.pytree import component, static
-from nnfbctl.registry import factory
 
 TERMS = ("M", "Vm", "G", "F")
 

@@ -35,10 +35,10 @@ import numpy as np
 from scipy.linalg import solve_continuous_are
 
 from nnfbctl.controllers.nn.lewis_nn import LewisNN
-from nnfbctl.errors import ConfigError, require_positive
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import ConfigError, require_positive
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 NAME = "nn_singular_perturbation"
 MODE_OUTPUTS = ("mode", "mode_rate")

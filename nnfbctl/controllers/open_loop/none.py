@@ -10,10 +10,10 @@ always.
 import jax.numpy as jnp
 
 from nnfbctl.controllers.base import NO_STATE
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.mechanical import joint_vector
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 @component

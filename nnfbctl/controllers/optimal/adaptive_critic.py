@@ -60,12 +60,18 @@ from nnfbctl.controllers.base import parameter_vector
 from nnfbctl.design.basis import PolynomialBasis, monomials
 from nnfbctl.design.linear_quadratic import weight
 from nnfbctl.design.policies import greedy_control
-from nnfbctl.errors import ConfigError, numeric_array, require_nonnegative, require_positive, show
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.errors import (
+    ConfigError,
+    numeric_array,
+    require_nonnegative,
+    require_positive,
+    show,
+)
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
 
 
 def term_names(exponents):

@@ -17,12 +17,12 @@ import numpy as np
 
 from nnfbctl.controllers.base import NO_STATE
 from nnfbctl.design.policies import Policy, policy_from_json
-from nnfbctl.errors import ConfigError
-from nnfbctl.paths import display_path
-from nnfbctl.protocols import Controller
-from nnfbctl.pytree import component, field_values
-from nnfbctl.registry import build_component, factory
-from nnfbctl.types import DesignDocument
+from nnfbctl.kernel.errors import ConfigError
+from nnfbctl.kernel.paths import display_path
+from nnfbctl.kernel.protocols import Controller
+from nnfbctl.kernel.pytree import component, field_values
+from nnfbctl.kernel.registry import build_component, factory
+from nnfbctl.kernel.types import DesignDocument
 
 INITIAL_CONDITIONS = ("x0", "world")  # what a run may change of the design's plant
 

@@ -11,9 +11,9 @@ import jax.numpy as jnp
 from nnfbctl.controllers.adaptive.adaptive_lip import AdaptiveLIP
 from nnfbctl.controllers.base import FilteredErrorController, filtered_errors
 from nnfbctl.controllers.robust.robust import BoundingFunction, boundary_layer_term
-from nnfbctl.errors import require_positive
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import require_positive
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 
 @component

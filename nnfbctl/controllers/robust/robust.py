@@ -18,16 +18,16 @@ from nnfbctl.controllers.base import (
     filtered_errors,
     nominal_model,
 )
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     ConfigError,
     numeric_array,
     require_nonnegative,
     require_positive,
     show,
 )
-from nnfbctl.linalg import mv
-from nnfbctl.pytree import component
-from nnfbctl.registry import factory
+from nnfbctl.kernel.linalg import mv
+from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.registry import factory
 
 
 @component

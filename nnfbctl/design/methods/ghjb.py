@@ -54,7 +54,7 @@ from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, p
 from nnfbctl.design.policies import ValueGradient
 from nnfbctl.design.region_of_attraction import brought_to_origin, region_of_attraction
 from nnfbctl.design.value_equation import grid_mesh, input_cost, solve_value_weights
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     MAX_ITERATIONS,
     ConfigError,
     require_integer,
@@ -62,9 +62,9 @@ from nnfbctl.errors import (
     require_tolerance,
     show,
 )
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import state_vector
-from nnfbctl.registry import factory
 
 MAX_STATES = 10**6  # in the mesh, and in the grid of the region-of-attraction estimate
 

@@ -57,7 +57,7 @@ from nnfbctl.design.value_equation import (
     solve_value_weights,
     value_equation_rows,
 )
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     MAX_ITERATIONS,
     ConfigError,
     numeric_array,
@@ -66,10 +66,10 @@ from nnfbctl.errors import (
     require_tolerance,
     show,
 )
-from nnfbctl.linalg import mv, tmv
+from nnfbctl.kernel.linalg import mv, tmv
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import state_vector
-from nnfbctl.registry import factory
 
 COSTS = ("quadratic", "tanh")
 INITIAL = ("hinf", "lqr")

@@ -55,14 +55,14 @@ from nnfbctl.design.linear_quadratic import (
 )
 from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, plant_error
 from nnfbctl.design.policies import OutputFeedback
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     MAX_ITERATIONS,
     require_integer,
     require_positive,
     require_tolerance,
     show,
 )
-from nnfbctl.registry import factory
+from nnfbctl.kernel.registry import factory
 
 
 def l2_gain(A, B, C, rtol=1e-9):

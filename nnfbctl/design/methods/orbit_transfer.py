@@ -46,7 +46,7 @@ import numpy as np
 from nnfbctl.design.method import Design, DesignFailed, DesignMethod, iterate, plant_error
 from nnfbctl.design.policies import TimeProgram
 from nnfbctl.engine.integrators import rk4_step
-from nnfbctl.errors import (
+from nnfbctl.kernel.errors import (
     MAX_ITERATIONS,
     MAX_SIZE,
     ConfigError,
@@ -55,9 +55,9 @@ from nnfbctl.errors import (
     require_tolerance,
     show,
 )
+from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.rocket import Rocket
 from nnfbctl.plants.state_space import state_vector
-from nnfbctl.registry import factory
 
 SINGULAR = 1e12  # the condition number above which the Jacobian counts as singular
 MIN_STEP = 2.0**-10  # the smallest step fraction tried

@@ -45,8 +45,8 @@ from nnfbctl.design.linear_quadratic import (
     unknowns,
 )
 from nnfbctl.design.method import DesignFailed, DesignMethod
-from nnfbctl.errors import MAX_SIZE, require_integer, require_nonnegative, require_seed
-from nnfbctl.registry import factory
+from nnfbctl.kernel.errors import MAX_SIZE, require_integer, require_nonnegative, require_seed
+from nnfbctl.kernel.registry import factory
 
 
 @dataclass(frozen=True)

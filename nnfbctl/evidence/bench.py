@@ -1,0 +1,377 @@
+"""``make bench``: speed report of the engine, every ratio measured in this one run.
+
+W1: twolink + nn, reference lewis, T = 10 s, RK4 dt = 1 ms (the foundation's workload).
+Printed: warm simulate time (median), compile time (persistent cache off), cold end-to-end
+``nnfb run`` in a fresh process with a warm persistent cache, and the warm time against scipy
+``solve_ivp`` (RK45, rtol 1e-8) on the same closed loop.
+
+W2: 1000 runs of W1 with Kv = 5 + 0.045 i (i = 0 ... 999), as the command
+``nnfb run -m "gains.Kv=range(5,49.9775,0.045)" record.sinks=[metrics]`` (batched launcher; the
+stop is half a step short of 50 because the float 0.045 is a hair under 0.045, so that
+``range(5,50,0.045)`` has 1001 members, 50 included): wall time
+of the whole command run twice (the first compiles unless the persistent cache holds this
+structure already; the second is the everyday case) and the peak of the summed memory of its
+processes; against it the per-process path (one ``nnfb run`` per member, what a hand-written
+script or Hydra's basic launcher does) timed on 20 members and extrapolated to 1000.
+
+W3: ``nlink`` of 6 uniform rods + nn, ``qd_i = sin t`` on every joint, T = 10 s: compile, warm
+time (also per simulated second) and against ``solve_ivp`` as for W1, and the cost per member of
+a 256-member batched simulation in one process (Kv = 10 ... 40, chunks of 64 as the batched
+launcher's default), first (compiling) and warm. ``--only-w3`` runs W3 alone.
+
+Compile: the compile seconds of W1 and W3 (above) beside those of ``anfis`` on the two-link arm
+(10 s) and of the gradient of W1's final RMS error with respect to Kv through a 2-second run (its
+compilation alone); the cold ``nnfb run`` beside the bare interpreter importing what it imports
+(``python -c "import jax, hydra, pyarrow, rerun"``), and ``nnfb list`` (no JAX); the compile
+seconds of ``nlink`` + nn at n = 10, 20, 50 rods.
+
+Memory: ``nnfb run record.every=1 sim.t_final=200`` (W1 with every step logged): peak memory
+against the size of its log.
+
+Designs: the time of one ``nnfb design method=hji plant=rtac`` design and of one ``nnfb design
+method=pi_constrained plant=constrained_linear`` design (its regions of attraction included) with
+the default settings, in this process (their value equations compile once per design).
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET_WARM = 0.05
+TARGET_COLD = 1.5
+TARGET_COMPILE = {"W1": 0.5, "W3": 2.0, "anfis": 2.0}  # issue targets on this 2-core machine
+TARGET_NLINK_COMPILE = 30.0  # n = 50 (issue 25: at most linear in n)
+NLINK_SIZES = (10, 20, 50)
+TARGET_W2_SECONDS = 16.0
+TARGET_W2_GB = 4.0
+W3_LINKS = 6
+W3_MEMBERS = 256
+
+
+def w1_components():
+    import jax.numpy as jnp
+
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    eye = jnp.eye(2)
+    return TwoLinkArm.create(), LewisNN.create(20 * eye, 5 * eye), Sinusoid.lewis()
+
+
+def w3_components(kv=20.0, n=W3_LINKS):
+    import jax.numpy as jnp
+
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
+    from nnfbctl.plants.nlink import NLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    eye = jnp.eye(n)
+    return (NLinkArm.create(n=n, links="rod"), LewisNN.create(kv * eye, 5 * eye),
+            Sinusoid.create(n_joints=n))
+
+
+def bench_design(method_name, plant_name):
+    """Seconds of one design (compilation included) with the settings of
+    conf/method/METHOD.yaml and conf/plant/PLANT.yaml."""
+    import yaml
+
+    from nnfbctl.design.method import IterationLog
+    from nnfbctl.kernel.paths import CONF_DIR
+    from nnfbctl.kernel.registry import build_component
+
+    def settings(group, name):
+        return yaml.safe_load((CONF_DIR / group / f"{name}.yaml").read_text())
+
+    plant = build_component(settings("plant", plant_name), "plant")
+    method = build_component(settings("method", method_name), "method", plant=plant)
+    start = time.perf_counter()
+    method.design(plant, IterationLog(method_name))
+    return time.perf_counter() - start
+
+
+def bench_single(components, repeats):
+    """Compile, warm simulate (10 s) and scipy ``solve_ivp`` on the same right-hand side."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from nnfbctl import simulate
+    from nnfbctl.engine.adaptive import flat_right_hand_side
+
+    plant, controller, reference = components
+    first = simulate(plant, controller, reference, t_final=10.0, dt=1e-3)
+    warm = [simulate(plant, controller, reference, t_final=10.0, dt=1e-3).simulate_seconds
+            for _ in range(repeats)]
+    f, y0, _ = flat_right_hand_side(plant, controller, reference)
+    f(0.0, y0).block_until_ready()
+    ivp = []
+    for _ in range(3):
+        start = time.perf_counter()
+        sol = solve_ivp(lambda t, y: np.asarray(f(t, y)), (0.0, 10.0), np.asarray(y0),
+                        method="RK45", rtol=1e-8, atol=1e-8)
+        ivp.append(time.perf_counter() - start)
+    assert sol.success
+    return {"compile": first.compile_seconds, "warm": statistics.median(warm),
+            "warm_min": min(warm), "solve_ivp": statistics.median(ivp), "nfev": sol.nfev}
+
+
+def bench_w3_batch(members, chunk_size):
+    """Wall seconds of a warm in-process batched simulation of ``members`` W3 arms with
+    Kv = 10 ... 40, in chunks of ``chunk_size`` (the batched launcher's default), per member."""
+    from nnfbctl import simulate_batch
+
+    plants, controllers, references = zip(*(w3_components(10 + 30 * i / (members - 1))
+                                            for i in range(members)))
+    times = []
+    for _ in range(2):  # the first compiles
+        start = time.perf_counter()
+        simulate_batch(plants, controllers, references, t_final=10.0, dt=1e-3,
+                       chunk_size=chunk_size)
+        times.append(time.perf_counter() - start)
+    return {"first": times[0] / members, "warm": times[1] / members}
+
+
+def report_single(result):
+    line("compile (empty persistent cache)", result["compile"])
+    line("warm simulate (median)", result["warm"], target=result.get("target"),
+         note=f"(best {result['warm_min']:.4f} s)")
+    line("scipy solve_ivp RK45 rtol 1e-8, same loop", result["solve_ivp"],
+         note=f"({result['nfev']} evaluations)")
+    line("ratio warm / solve_ivp", result["warm"] / result["solve_ivp"], unit="x")
+
+
+def compile_seconds(overrides, t_final=10.0):
+    """Compile seconds of the run that ``overrides`` compose (this process has no cache)."""
+    from nnfbctl import simulate
+    from nnfbctl.config.build import build
+    from nnfbctl.config.compose import compose
+
+    setup = build(compose(overrides))
+    return simulate(setup.plant, setup.controller, setup.reference, t_final=t_final,
+                    dt=1e-3).compile_seconds
+
+
+def gradient_compile_seconds(t_final=2.0):
+    """Seconds to compile the gradient of W1's final RMS error through a run of ``t_final``
+    seconds with respect to a scale of every number of the controller (the conformance test's
+    gradient)."""
+    import jax
+    import jax.numpy as jnp
+
+    from nnfbctl.engine.simulate import logged_signals
+
+    plant, controller, reference = w1_components()
+
+    def final_rms(scale):
+        scaled = jax.tree_util.tree_map(
+            lambda a: a * scale if jnp.issubdtype(jnp.asarray(a).dtype, jnp.floating) else a,
+            controller)
+        _, _, sums = logged_signals((plant, scaled, reference), t_final=t_final, dt=1e-3,
+                                    final_window=t_final / 2)
+        return jnp.sqrt(jnp.sum(sums["e2_final"]) / sums["count_final"])
+
+    start = time.perf_counter()
+    jax.jit(jax.grad(final_rms)).lower(1.0).compile()
+    return time.perf_counter() - start
+
+
+def bench_imports(repeats):
+    """Median seconds of the bare interpreter importing what a run imports, and of ``nnfb
+    list`` (which must not import JAX)."""
+    exe = Path(sys.executable).with_name("nnfb")
+    bare, listing = [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import jax, hydra, pyarrow, rerun"], check=True)
+        bare.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        subprocess.run([str(exe), "list"], check=True, capture_output=True)
+        listing.append(time.perf_counter() - start)
+    return statistics.median(bare), statistics.median(listing)
+
+
+def bench_compile(w1, w3, cold):
+    from nnfbctl import simulate
+
+    print("Compile: this process has no persistent cache")
+    line("W1 compile", w1["compile"], target=TARGET_COMPILE["W1"])
+    line("W3 compile", w3["compile"], target=TARGET_COMPILE["W3"])
+    line("anfis on twolink (10 s) compile", compile_seconds(["controller=anfis"]),
+         target=TARGET_COMPILE["anfis"])
+    line("gradient through a 2 s W1 run, compile", gradient_compile_seconds())
+    for n in NLINK_SIZES:
+        compiled = simulate(*w3_components(n=n), t_final=1.0, dt=1e-3).compile_seconds
+        line(f"nlink, {n} rods + nn, compile", compiled,
+             target=TARGET_NLINK_COMPILE if n == max(NLINK_SIZES) else None)
+    bare, listing = bench_imports(3)
+    line("bare python -c 'import jax, hydra, pyarrow, rerun'", bare)
+    line("cold nnfb run (warm cache) minus that", cold["cold"] - bare, target=0.7)
+    line("nnfb list (no JAX)", listing, target=0.5)
+
+
+def bench_cold(repeats):
+    exe = Path(sys.executable).with_name("nnfb")
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats + 1):  # the first fills the persistent cache
+            start = time.perf_counter()
+            subprocess.run([str(exe), "run", f"hydra.run.dir=out/{i}"], cwd=tmp, check=True,
+                           capture_output=True)
+            times.append(time.perf_counter() - start)
+    return {"cold_first": times[0], "cold": statistics.median(times[1:])}
+
+
+def _tree_rss_mb(root):
+    """Resident memory (MB) of a process and all its descendants, from /proc."""
+    children, rss = {}, {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            pid = int(stat.parent.name)
+            children.setdefault(int(fields[1]), []).append(pid)
+            rss[pid] = int(fields[21]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+        except (OSError, IndexError, ValueError):
+            continue
+    total, todo = 0.0, [root]
+    while todo:
+        pid = todo.pop()
+        total += rss.get(pid, 0.0)
+        todo.extend(children.get(pid, []))
+    return total
+
+
+def measured(cmd, cwd):
+    """Wall seconds of a command and the peak of the summed resident memory (MB) of its
+    process tree (the batched launcher runs worker processes), sampled every 20 ms."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    peak = 0.0
+    while proc.poll() is None:
+        peak = max(peak, _tree_rss_mb(proc.pid))
+        time.sleep(0.02)
+    seconds = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-500:]}")
+    return seconds, peak
+
+
+def bench_long_log(t_final=200.0):
+    """``nnfb run record.every=1 sim.t_final=T`` (every integrator step logged; W1's 200,001
+    samples for 200 s): peak memory of the process against the in-memory size of the log it
+    writes (``signals_per_sample x samples x 8`` bytes), and against a 1-s run of the same
+    command (the fixed part: interpreter, JAX, the executable)."""
+    exe = str(Path(sys.executable).with_name("nnfb"))
+    with tempfile.TemporaryDirectory() as tmp:
+        _, fixed = measured([exe, "run", "record.every=1", "sim.t_final=1",
+                             "hydra.run.dir=short"], tmp)
+        seconds, peak = measured([exe, "run", "record.every=1", f"sim.t_final={t_final:g}",
+                                  "hydra.run.dir=long"], tmp)
+        import pyarrow.parquet as pq
+
+        meta = pq.read_metadata(Path(tmp) / "long" / "timeseries.parquet")
+        log_mb = meta.num_rows * meta.num_columns * 8 / 2**20
+    return {"seconds": seconds, "peak": peak, "fixed": fixed, "log_mb": log_mb}
+
+
+def kv_sweep(members):
+    """The override sweeping Kv over ``members`` values 5 + i 45 / members (the stop half a step
+    short of 50, which a float range would otherwise reach)."""
+    step = 45.0 / members
+    return f"gains.Kv=range(5,{50 - step / 2:g},{step:g})"
+
+
+def run_w2(members, subset):
+    exe = str(Path(sys.executable).with_name("nnfb"))
+    with tempfile.TemporaryDirectory() as tmp:
+        command = [exe, "run", "-m", kv_sweep(members), "record.sinks=[metrics]"]
+        first = measured(command, tmp)
+        batched = measured(command, tmp)
+        start = time.perf_counter()
+        for kv in [5 + 45.0 * i / (subset - 1) for i in range(subset)]:
+            subprocess.run([exe, "run", f"gains.Kv={kv}", "record.sinks=[metrics]",
+                            f"hydra.run.dir=single/{kv}"], cwd=tmp, check=True,
+                           capture_output=True)
+        per_process = (time.perf_counter() - start) / subset * members
+    return {"first": first[0], "batched": batched[0], "peak_mb": max(first[1], batched[1]),
+            "per_process": per_process}
+
+
+def line(name, value, unit="s", target=None, note=""):
+    verdict = ""
+    if target is not None:
+        verdict = f"target <= {target:g} {unit}: " + ("met" if value <= target else "NOT met")
+    print(f"  {name:<44} {value:10.4f} {unit:<3} {verdict} {note}".rstrip())
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="make bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--members", type=int, default=1000, help="W2 sweep size (1000)")
+    parser.add_argument("--subset", type=int, default=20, help="W2 per-process subset (20)")
+    parser.add_argument("--skip-w2", action="store_true", help="W1 and W3")
+    parser.add_argument("--only-w3", action="store_true", help="only W3")
+    args = parser.parse_args(argv)
+    print("nnfb benchmark (one run; ratios use numbers measured here)")
+    print(f"  machine: {os.cpu_count()} CPUs, python {sys.version.split()[0]}")
+    if not args.only_w3:
+        w1 = {**bench_single(w1_components(), args.repeats), "target": TARGET_WARM}
+        cold = bench_cold(3)
+        print("W1: twolink + nn, reference lewis, T = 10 s, RK4 dt = 1 ms")
+        report_single(w1)
+        line("cold end-to-end nnfb run, first (fills cache)", cold["cold_first"])
+        line("cold end-to-end nnfb run, warm cache (median)", cold["cold"], target=TARGET_COLD)
+    if not (args.skip_w2 or args.only_w3):
+        bench_w2(args.members, args.subset)
+    w3 = bench_w3(args.repeats)
+    if not args.only_w3:
+        bench_compile(w1, w3, cold)
+    if not args.only_w3:
+        long_log = bench_long_log()
+        print("Memory: nnfb run record.every=1 sim.t_final=200 (W1, every step logged)")
+        line("wall time", long_log["seconds"])
+        line("log in memory", long_log["log_mb"], unit="MB")
+        line("peak memory", long_log["peak"], unit="MB",
+             note=f"({(long_log['peak'] - long_log['fixed']) / long_log['log_mb']:.1f}x the log "
+                  f"over a 1-s run's {long_log['fixed']:.0f} MB)")
+        print("Designs: nnfb design, default settings, in process")
+        line("hji on rtac (001 Algorithm 1), one design", bench_design("hji", "rtac"))
+        line("pi_constrained on constrained_linear, one design",
+             bench_design("pi_constrained", "constrained_linear"))
+    return 0
+
+
+def bench_w3(repeats):
+    w3 = bench_single(w3_components(), repeats)
+    batch = bench_w3_batch(W3_MEMBERS, chunk_size=64)
+    print(f"W3: nlink of {W3_LINKS} rods + nn, qd_i = sin t, T = 10 s, RK4 dt = 1 ms")
+    report_single(w3)
+    line("warm simulate per simulated second", w3["warm"] / 10.0)
+    line(f"batched, {W3_MEMBERS} members (Kv 10-40), chunks of 64, first, per member",
+         batch["first"])
+    line(f"batched, {W3_MEMBERS} members, warm, per member", batch["warm"])
+    line("ratio single warm / batched warm per member", w3["warm"] / batch["warm"], unit="x")
+    return w3
+
+
+def bench_w2(members, subset):
+    w2 = run_w2(members, subset)
+    print(f"W2: {members} runs of W1, {kv_sweep(members)}, record.sinks=[metrics]")
+    line("batched sweep, first (compiles if not cached)", w2["first"], target=TARGET_W2_SECONDS)
+    line("batched sweep, again (warm cache)", w2["batched"], target=TARGET_W2_SECONDS)
+    line("batched sweep, peak memory (all processes)", w2["peak_mb"] / 1024, unit="GB",
+         target=TARGET_W2_GB)
+    line(f"per-process path ({subset} members, extrapolated)", w2["per_process"])
+    line("ratio per-process / batched", w2["per_process"] / w2["batched"], unit="x")
+
+
+if __name__ == "__main__":
+    import jax
+
+    with tempfile.TemporaryDirectory() as empty_cache:  # this process measures compiling
+        jax.config.update("jax_compilation_cache_dir", empty_cache)
+        sys.exit(main())

@@ -1,0 +1,322 @@
+"""The sources' claims as data.
+
+Each function here runs what one claim is checked on (an experiment file of ``experiments/``, or the
+components a claim names) and returns its trajectories. A claim is declared once
+(:mod:`nnfbctl.evidence.claims.declared`: what it runs, its quantities, thresholds and their origin,
+its figure) in a module of this package; ``tests/test_claims.py`` evaluates every declaration on
+these trajectories, the README's table is written from them (:mod:`nnfbctl.evidence.claims.table`)
+and ``make figures`` (:mod:`nnfbctl.evidence.gallery`) draws the same runs, so each figure in
+``docs/figures/`` shows exactly the data its claim checks. Results are cached per process (several
+claims and figures share a run): treat them as read-only."""
+
+from functools import cache
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl.commands.runner import run_simulation
+from nnfbctl.config.build import build
+from nnfbctl.config.compose import compose
+from nnfbctl.engine.simulate import simulate
+from nnfbctl.record.diagnostics import add_pe_level
+
+I2 = jnp.eye(2)
+
+
+def compose_experiment(name, *overrides):
+    return compose([*([f"experiment={name}"] if name else []), *overrides])
+
+
+def run_experiment_file(name, *overrides):
+    """``(setup, trajectory)`` of ``nnfb run experiment=NAME OVERRIDES``, in-process (``name``
+    ``None``: the defaults with the overrides); the trajectory carries the PE level as the run
+    folder's does."""
+    setup = build(compose_experiment(name, *overrides))
+    traj = run_simulation(setup)
+    add_pe_level(traj, setup.record["pe_window"])
+    return setup, traj
+
+
+experiment = cache(run_experiment_file)
+
+
+@cache
+def nn_vs_pd():
+    """002 Table 1 / 000 Theorem 1: PD and the Lewis NN controller with the same Kv = 20,
+    Lam = 5 on the two-link arm and Lewis's reference, T = 20 s."""
+    from nnfbctl.controllers.classical.pd import PD
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    plant, reference = TwoLinkArm.create(), Sinusoid.lewis()
+    return {name: simulate(plant, controller, reference, t_final=20.0) for name, controller in (
+        ("pd", PD.create(20 * I2, 5 * I2)), ("nn", LewisNN.create(20 * I2, 5 * I2)))}
+
+
+@cache
+def nn_weights():
+    """The Lewis NN controller of :func:`nn_vs_pd` over 60 s (weight norms plateau)."""
+    from nnfbctl.controllers.nn.lewis_nn import LewisNN
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    return simulate(TwoLinkArm.create(), LewisNN.create(20 * I2, 5 * I2), Sinusoid.lewis(),
+                    t_final=60.0)
+
+
+@cache
+def ct_exact():
+    """Computed torque with the true model, Kp = 100, Kv = 20, qd = sin t, 6 s."""
+    from nnfbctl.controllers.classical.computed_torque import ComputedTorque
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    plant = TwoLinkArm.create()
+    return simulate(plant, ComputedTorque.exact(plant, 100 * I2, 20 * I2, 5 * I2),
+                    Sinusoid.create(), t_final=6.0)
+
+
+@cache
+def pd_integral():
+    """PD and PID (Ki = 50) holding the set-point (0.5, -0.3) against gravity, 20 s."""
+    from nnfbctl.controllers.classical.pd import PD
+    from nnfbctl.plants.twolink import TwoLinkArm
+    from nnfbctl.references.setpoint import SetPoint
+
+    plant, reference = TwoLinkArm.create(), SetPoint.create((0.5, -0.3))
+    return {name: simulate(plant, controller, reference, t_final=20.0) for name, controller in (
+        ("pd", PD.create(20 * I2, 5 * I2)), ("pid", PD.create(20 * I2, 5 * I2, Ki=50.0)))}
+
+
+FEEDBACK_LINEARIZATION_KV = 4.0
+
+
+@cache
+def feedback_linearization():
+    """000: feedback linearization of ``linear2`` with the known f, Kv = 4, Lam = 2, 2 s."""
+    from nnfbctl.controllers.classical.feedback_linearization import FeedbackLinearization
+    from nnfbctl.plants.linear2 import Linear2
+    from nnfbctl.references.sinusoid import Sinusoid
+
+    plant = Linear2.create(y0=0.3, ydot0=-0.2)
+    eye = jnp.eye(1)
+    controller = FeedbackLinearization.create(plant, FEEDBACK_LINEARIZATION_KV * eye, 2.0 * eye)
+    return simulate(plant, controller, Sinusoid.create(n_joints=1), t_final=2.0)
+
+
+def modeling_error_vs_adaptive():
+    """003 Fig. 5: the experiment ``modeling_error_vs_adaptive`` for each of its two
+    controllers, ``{controller: (setup, trajectory)}``."""
+    return {controller: experiment("modeling_error_vs_adaptive", f"controller={controller}")
+            for controller in ("modeling_error", "slotine_li")}
+
+
+FRICTION = ("plant.friction_coulomb=[1.0,1.0]", "reference=sin", "sim.t_final=15")
+
+
+def adaptive_robust_friction():
+    """000 "adaptive plus robust": unmodelled Coulomb friction, the adaptive law alone and with
+    the robust term (bound F = 3, eps = 0.02); ``{name: (setup, trajectory)}``."""
+    return {
+        "adaptive_lip": experiment(None, "controller=adaptive_lip", *FRICTION),
+        "adaptive_robust": experiment(None, "controller=adaptive_robust",
+                                      "controller.bound=[3,0,0]", "controller.eps=0.02",
+                                      *FRICTION),
+    }
+
+
+def nn_friction():
+    """000 "Friction Compensation": the experiment ``nn_friction`` for the NN and the PD
+    controller, ``{controller: (setup, trajectory)}``."""
+    return {controller: experiment("nn_friction", f"controller={controller}")
+            for controller in ("nn", "pd")}
+def nn_family():
+    """The NN family (issue 11) on one task: ``experiment=nn_family``, each controller of its
+    sweep run alone, ``{controller: (setup, trajectory)}`` in the sweep's order."""
+    import yaml
+
+    from nnfbctl.kernel.paths import EXPERIMENTS_DIR
+
+    text = (EXPERIMENTS_DIR / "nn_family.yaml").read_text()
+    controllers = yaml.safe_load(text)["hydra"]["sweeper"]["params"]["controller"].split(",")
+    return {name: experiment("nn_family", f"controller={name}") for name in controllers}
+
+
+# the linear-quadratic designs of 001 (issue 12), each from a stabilizing start where it needs one
+LQ_DESIGNS = {
+    "kleinman": ("plant=linear", "plant.A=[[0,1],[2,-1]]", "method.K0=[[4,4]]"),
+    "howard": ("plant=linear_discrete", "method.K0=[[2,2]]"),
+    "hdp": ("plant=linear_discrete",),
+    "qlearning": ("plant=linear_discrete", "method.K0=[[2,2]]"),
+}
+
+
+@cache
+def lq_designs():
+    """``{method: (rows, optimal cost)}``: each linear-quadratic design's iterations and the
+    optimal value ``x0^T P x0`` with ``P`` from scipy's CARE (continuous) or DARE (discrete)."""
+    from scipy.linalg import solve_continuous_are, solve_discrete_are
+
+    from nnfbctl.design.app import compute_design
+
+    out = {}
+    for method, overrides in LQ_DESIGNS.items():
+        plant, _, rows = compute_design(f"method={method}", *overrides)
+        A, B, x0 = (np.asarray(v) for v in (plant.A, plant.B, plant.x0))
+        Q, R = np.eye(A.shape[0]), np.eye(B.shape[1])  # the methods' default weights
+        solve = solve_discrete_are if plant.discrete_time else solve_continuous_are
+        out[method] = rows, float(x0 @ solve(A, B, Q, R) @ x0)
+    return out
+def nn_discrete_narendra():
+    """002 Table 3 on a discrete-time plant (Jagannathan and Lewis 1996): the experiment
+    ``nn_discrete_narendra`` with the learning on and off (``controller.a1=0``),
+    ``{name: (setup, trajectory)}``."""
+    return {"learning": experiment("nn_discrete_narendra"),
+            "learning off (a1 = 0)": experiment("nn_discrete_narendra", "controller.a1=0")}
+
+
+def designed(*overrides):
+    """``(plant, method, Design, rows)`` of ``nnfb design OVERRIDES``, in-process."""
+    from nnfbctl.config.build import job_config
+    from nnfbctl.design.app import build_design
+    from nnfbctl.design.method import IterationLog
+
+    plant, method = build_design(job_config(compose(list(overrides), config_name="design")))
+    iterations = IterationLog()
+    return plant, method, method.design(plant, iterations), iterations.rows
+
+
+# 001's constrained-input plant (CATALOG 1.10: open-loop unstable) without its input bound,
+# measuring x_2 only, a disturbance on x_2
+UNSTABLE_FROM_X2 = ("plant=linear", "plant.A=[[0,-0.5],[1,1.5]]", "plant.B=[[0],[-1]]",
+                    "plant.C=[[0,1]]", "plant.D=[[0],[1]]")
+OPFB_HINF = {"f16 at gamma = 5": ("plant=f16", "method.gamma=5"),
+             "f16 at gamma = 3.6": ("plant=f16", "method.gamma=3.6"),
+             "1.10 from x_2 at gamma = 2": (*UNSTABLE_FROM_X2, "method.gamma=2")}
+
+
+@cache
+def opfb_hinf():
+    """001 Theorem 1: ``{case: (method, Design)}`` of ``method=opfb_hinf`` on the F-16 (the
+    example's gamma = 5 and 3.6, below the open loop's gain) and on 001's unstable plant
+    measuring one state."""
+    return {case: designed("method=opfb_hinf", *overrides)[1:3]
+            for case, overrides in OPFB_HINF.items()}
+
+
+@cache
+def ghjb():
+    """``method=ghjb`` on Nevistic and Primbs's example (``(plant, Design, rows)``) and on a
+    linear plant against scipy's CARE (``(Design, P)``)."""
+    from scipy.linalg import solve_continuous_are
+
+    plant, _, known, rows = designed("method=ghjb", "plant=nevistic_primbs",
+                                     "method.roa_points=0")
+    linear, _, quadratic, _ = designed("method=ghjb", "plant=linear", "method.roa_points=0",
+                                       "method.Q=[1.0,2.0]", "method.R=0.5")
+    P = solve_continuous_are(np.asarray(linear.A), np.asarray(linear.B), np.diag([1.0, 2.0]),
+                             0.5 * np.eye(1))
+    return (plant, known, rows), (quadratic, P)
+
+
+PI_CONSTRAINED_GRID = 31  # points per state of the region-of-attraction grid (default 61)
+
+
+@cache
+def pi_constrained():
+    """001's constrained-input example: ``method=pi_constrained plant=constrained_linear``
+    with its defaults, the region of attraction on a 31 x 31 grid; ``(plant, Design, rows,
+    {name: trajectory})``: the designed controller and the saturated LQR (its initial gain)
+    from ``x0 = (0.8, 0)``, 30 s."""
+    from nnfbctl.controllers.optimal.designed import DesignedFromState
+    from nnfbctl.design.policies import StateFeedback
+
+    plant, _, design, rows = designed("method=pi_constrained", "plant=constrained_linear",
+                                      f"method.roa_points={PI_CONSTRAINED_GRID}")
+    start = build(compose(["plant=constrained_linear", "plant.x0=[0.8,0.0]", "controller=none"]))
+    K0 = jnp.asarray(design.result["K0"])
+    lqr = StateFeedback(K0, jnp.zeros((K0.shape[1],) * 2))
+    runs = {name: simulate(start.plant, DesignedFromState(policy, plant), start.reference,
+                           t_final=30.0, final_window=5.0)
+            for name, policy in (("designed", design.policy), ("saturated LQR", lqr))}
+    return plant, design, rows, runs
+
+
+# disturbances of the RTAC's L2-gain claim, (a, w, l, b, c) of d = a sin(w t) exp(-l t) +
+# b [t < 1] + c d*(x): the paper's kind of decaying sine, a faster one, one at the cart's
+# resonance decaying slowly, a pulse; with c = 1 the design's worst-case disturbance on top
+RTAC_DISTURBANCES = {
+    "sin t exp(-t)": (1.0, 1.0, 1.0, 0.0, 0.0),
+    "sin t exp(-t) + worst case": (0.8, 1.0, 1.0, 0.0, 1.0),
+    "sin 2t exp(-t/5)": (0.4, 2.0, 0.2, 0.0, 0.0),
+    "resonant sin t exp(-t/10)": (0.15, 1.0, 0.1, 0.0, 0.0),
+    "pulse": (0.0, 1.0, 1.0, 0.25, 0.0),
+    "pulse + worst case": (0.0, 1.0, 1.0, 0.2, 1.0),
+}
+
+
+@cache
+def hji_rtac():
+    """001 Algorithm 1 on the RTAC (``method=hji plant=rtac``, its defaults): ``(method,
+    Design, rows, {disturbance: (x, integrals, V)})`` with each disturbance of
+    :data:`RTAC_DISTURBANCES` from ``x(0) = 0`` over 40 s (RK4, 10 ms) under the design's
+    control; ``integrals``: the running ``int ||z||^2``, ``int ||d||^2`` and ``int ||d -
+    d*||^2``, ``||z||^2 = x^T Q x + W(u)`` (the constrained-input cost). The key ``open
+    loop`` is the resonant disturbance without control."""
+    plant, method, design, rows = designed("method=hji", "plant=rtac")
+    policy, gamma = design.policy, method.gamma
+    Q, r, u_max = jnp.asarray(method.Q), float(method.R[0, 0]), float(plant.u_max[0])
+    dt, t_final = 0.01, 40.0
+
+    def input_cost(u):  # W(u) = 2 int_0^u u_max atanh(v / u_max) R dv, in closed form
+        s = u / u_max
+        return r * jnp.sum(2 * u_max * u * jnp.arctanh(s) + u_max**2 * jnp.log1p(-s**2))
+
+    @jax.jit
+    def run(params):
+        a, w, lam, b, c, closed = params
+
+        def rates(t, x):
+            d_star = plant.disturbance_gain(x).T @ policy.gradient(x) / (2 * gamma**2)
+            d = jnp.atleast_1d(a * jnp.sin(w * t) * jnp.exp(-lam * t) + b * (t < 1.0)) + (
+                c * d_star)
+            u = closed * policy.control(plant, x)
+            x_dot = plant.drift(x) + plant.input_gain(x) @ u + plant.disturbance_gain(x) @ d
+            z2 = x @ Q @ x + input_cost(u)
+            return x_dot, jnp.stack([z2, d @ d, (d - d_star) @ (d - d_star)])
+
+        def step(y, t):
+            x, J = y
+            k1, j1 = rates(t, x)
+            k2, j2 = rates(t + dt / 2, x + dt / 2 * k1)
+            k3, j3 = rates(t + dt / 2, x + dt / 2 * k2)
+            k4, j4 = rates(t + dt, x + dt * k3)
+            y = (x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), J + dt / 6 * (j1 + 2 * j2 + 2 * j3 + j4))
+            return y, y
+
+        _, (xs, J) = jax.lax.scan(step, (jnp.zeros(4), jnp.zeros(3)),
+                                  jnp.arange(0.0, t_final, dt))
+        return xs, J, jax.vmap(policy.value)(xs)
+
+    runs = {name: tuple(np.asarray(a) for a in run(jnp.asarray([*d, 1.0])))
+            for name, d in RTAC_DISTURBANCES.items()}
+    runs["open loop"] = tuple(np.asarray(a) for a in run(
+        jnp.asarray([*RTAC_DISTURBANCES["resonant sin t exp(-t/10)"], 0.0])))
+    return method, design, rows, runs
+
+
+@cache
+def orbit_transfer():
+    """Bryson and Ho's orbit injection (001; ``method=orbit_transfer plant=rocket``):
+    ``(Design, rows, {name: trajectory})``: the designed thrust-angle program played back over
+    ``t_f = 3.32`` (logged every step) and tangential thrust (``phi = 0``) for as long."""
+    from nnfbctl.controllers.optimal.designed import DesignedProgram
+
+    plant, _, design, rows = designed("method=orbit_transfer", "plant=rocket")
+    setup = build(compose(["plant=rocket", "controller=none", "sim.t_final=3.32"]))
+    runs = {"optimal": simulate(setup.plant, DesignedProgram(design.policy, plant),
+                                setup.reference, t_final=3.32, every=1, final_window=1.0),
+            "tangential": run_simulation(setup)}
+    return design, rows, runs

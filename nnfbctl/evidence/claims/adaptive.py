@@ -1,0 +1,263 @@
+"""Claims of the adaptive and robust controllers (CATALOG 3.1-3.3, 3.6): feedback
+linearization, Slotine-Li and the PE condition, Craig's adaptive computed torque, the robust
+band, the linear example and 003's modeling-error controller."""
+
+import numpy as np
+from scipy.integrate import cumulative_trapezoid
+
+from nnfbctl.evidence import claims
+from nnfbctl.evidence.claims.declared import Check, claim
+from nnfbctl.evidence.claims.measures import rms
+
+TRUE_MASSES = np.array([0.8, 2.3])
+FRICTION_TRUTH = {"m1_hat": 0.8, "m2_hat": 2.3, "fv1_hat": 0.3, "fv2_hat": 0.2, "fc1_hat": 0.5,
+                  "fc2_hat": 0.1}
+
+
+def at(traj, t):
+    return int(np.argmin(np.abs(traj.t - t)))
+
+
+def mass_error(traj, index=-1):
+    """``|m_hat - m| / m`` of both masses at sample ``index``."""
+    return np.abs(np.array([traj["m1_hat"][index], traj["m2_hat"][index]]) - TRUE_MASSES) / (
+        TRUE_MASSES)
+
+
+def late_error(traj, start):
+    return np.abs(traj["e"][traj.t >= start]).max()
+
+
+@claim("feedback_linearization", source="000 feedback linearization",
+       runs="claims.feedback_linearization",
+       setting="linear2 with the known f, Kv = 4, Lam = 2, 2 s: r' = -Kv r (unit inertia)",
+       checks={"exponential": Check("max |r - r(0) exp(-Kv t)|", "<=", 1e-9,
+                                    "exact: integration error only")},
+       figure="feedback_linearization")
+def feedback_linearization(measure):
+    traj, kv = claims.feedback_linearization(), claims.FEEDBACK_LINEARIZATION_KV
+    r = traj["r"][:, 0]
+    measure("exponential", np.abs(r - r[0] * np.exp(-kv * traj.t)).max())
+
+
+@claim("adaptive_masses", source="000 Fig. 3.4.3, 004 exercise",
+       runs="experiment=adaptive_masses",
+       setting="Slotine-Li from m_hat = 0 on the arm's sinusoids",
+       checks={"masses": Check("|m_hat - m| / m at 10 s, each mass", "<", 0.01,
+                               "000 Fig. 3.4.3: the estimates reach the truth"),
+               "converged": Check("max |e| after 15 s", "<", 1e-6, "r -> 0 (000)"),
+               "transient": Check("max |e| before 2 s", ">", 0.05, "there is a transient"),
+               "lyapunov": Check("largest increase of V between samples / V(0)", "<=", 1e-9,
+                                 "V' = -r^T Kv r <= 0: round-off only"),
+               "lyapunov_end": Check("V(end) / V(0)", "<", 1e-6, "V -> 0 with the error")},
+       figure="adaptive_masses")
+def adaptive_masses(measure):
+    _, traj = claims.experiment("adaptive_masses")
+    measure("masses", mass_error(traj, at(traj, 10.0)))
+    measure("converged", late_error(traj, 15.0))
+    measure("transient", np.abs(traj["e"][traj.t < 2]).max())
+    V = traj["lyapunov"]
+    assert V[0] > 1.0
+    measure("lyapunov", np.max(np.diff(V)) / V[0])
+    measure("lyapunov_end", V[-1] / V[0])
+
+
+@claim("adaptive_no_pe", source='004 "reference matters"', runs="experiment=adaptive_no_pe",
+       setting="Slotine-Li on a set-point: the error converges, the estimates stop short",
+       checks={"converged": Check("max |e| after 15 s", "<", 1e-6, "r -> 0 without PE too"),
+               "not_identified": Check("largest |m_hat - m| / m at the end", ">", 0.2,
+                                       "no PE, no identification: calibrated here"),
+               "pe_vanishes": Check("PE level at the end", "<", 1e-6,
+                                    "the set-point excites nothing"),
+               "pe_with_sinusoids": Check("least PE level of adaptive_masses over full "
+                                          "windows", ">", 1.0, "its sinusoids excite")},
+       figure="adaptive_no_pe")
+def adaptive_no_pe(measure):
+    _, no_pe = claims.experiment("adaptive_no_pe")
+    _, pe = claims.experiment("adaptive_masses")
+    measure("converged", late_error(no_pe, 15.0))
+    measure("not_identified", mass_error(no_pe).max())
+    measure("pe_vanishes", no_pe["pe_level"][-1])
+    measure("pe_with_sinusoids", pe["pe_level"][pe.t >= 2.0].min())
+
+
+@claim("adaptive_multisine", source='000 PE condition, 004 "reference matters"',
+       runs="experiment=adaptive_multisine",
+       setting="about the upright pose of adaptive_no_pe, from its start and m_hat(0) = 0, a sum "
+               "of three sinusoids",
+       checks={"pe": Check("least PE level over every full 2-s window", ">", 1.0,
+                           "PE (the set-point's falls under 1e-6: adaptive_no_pe)"),
+               "masses": Check("|m_hat - m| / m at 10 s, each mass", "<", 0.01,
+                               "identified (the set-point's stays over 20 % off)"),
+               "converged": Check("max |e| after 8 s", "<", 1e-3, "tracking converges")})
+def adaptive_multisine(measure):
+    setup, traj = claims.experiment("adaptive_multisine")
+    assert setup.reference.frequency.shape[0] == 3
+    measure("pe", traj["pe_level"][traj.t >= setup.record["pe_window"]].min())
+    measure("masses", mass_error(traj, at(traj, 10.0)))
+    measure("converged", late_error(traj, 8.0))
+
+
+def dissipation_mismatch(setup, traj):
+    """``max_t |V(t) - V(0) + int_0^t r^T Kv r| / V(0)``: zero when ``V' = -r^T Kv r``."""
+    Kv = np.asarray(setup.controller.Kv)
+    r = traj["r"]
+    dissipated = cumulative_trapezoid(np.einsum("ti,ij,tj->t", r, Kv, r), traj.t, initial=0.0)
+    V = traj["lyapunov"]
+    return np.max(np.abs(V - V[0] + dissipated)) / V[0]
+
+
+@claim("adaptive_friction", source='000 PE condition, 004 "reference matters"',
+       runs="experiment=adaptive_friction",
+       setting="Slotine-Li with estimate_friction on the multisine, 80 s, the arm starting on "
+               "it; then from rest (a sign or a qdot / qr' mix-up in the friction columns "
+               "breaks the dissipation equality)",
+       checks={"dissipation": Check("max |V(t) - V(0) + int r^T Kv r| / V(0)", "<", 1e-4,
+                                    "V' = -r^T Kv r, to the trapezoids' error"),
+               "friction": Check("|friction estimate - the plant's (0.3, 0.2, 0.5, 0.1)| at "
+                                 "80 s, each", "<", 0.05, "identified: calibrated here"),
+               "masses": Check("|m_hat - m| / m at 80 s, each mass", "<", 0.01, "identified"),
+               "converged": Check("max |e| over the last 5 s", "<", 1e-4, "tracking converges"),
+               "parameters": Check("||parameter error|| at the end / at the start", "<", 0.1,
+                                   "the estimates approach the truth"),
+               "rest_dissipation": Check("from rest: max |V(t) - V(0) + int r^T Kv r| / V(0)",
+                                         "<", 3e-3, "a drift, not a model error"),
+               "rest_lyapunov": Check("from rest: largest increase of V / V(0)", "<=", 1e-3,
+                                      "V still dissipates"),
+               "rest_drift": Check("from rest: least fv1_hat", "<", -1.0,
+                                   "the start-up error drives the weakly excited viscous "
+                                   "estimates negative"),
+               "rest_off": Check("from rest: |fv1_hat - 0.3| at 80 s", ">", 1.0,
+                                 "80 s leave it off"),
+               "rest_converged": Check("from rest: max |e| over the last 5 s", "<", 1e-2,
+                                       "the error converges all the same")},
+       slow=True)
+def adaptive_friction(measure):
+    setup, traj = claims.experiment("adaptive_friction", "record.every=1")
+    assert setup.controller.names == tuple(n.removesuffix("_hat") for n in FRICTION_TRUTH)
+    assert np.max(np.abs(traj["e"][0])) < 1e-5 and np.max(np.abs(traj["r"][0])) < 1e-5
+    measure("dissipation", dissipation_mismatch(setup, traj))
+    measure("friction", [abs(traj[name][-1] - truth) for name, truth in FRICTION_TRUTH.items()
+                         if name.startswith("f")])
+    measure("masses", mass_error(traj))
+    measure("converged", late_error(traj, traj.t[-1] - 5.0))
+    measure("parameters", traj["param_error_norm"][-1] / traj["param_error_norm"][0])
+    setup, rest = claims.experiment("adaptive_friction", "record.every=1", "plant.q0=[0,0]",
+                                    "plant.qdot0=[0,0]")
+    measure("rest_dissipation", dissipation_mismatch(setup, rest))
+    measure("rest_lyapunov", np.max(np.diff(rest["lyapunov"])) / rest["lyapunov"][0])
+    measure("rest_drift", np.min(rest["fv1_hat"]))
+    measure("rest_off", abs(rest["fv1_hat"][-1] - FRICTION_TRUTH["fv1_hat"]))
+    measure("rest_converged", late_error(rest, rest.t[-1] - 5.0))
+
+
+@claim("adaptive_ct_craig", source="004, Craig 1985", runs="experiment=adaptive_ct_craig",
+       setting="adaptive computed torque with the estimates projected on the box [0.1, 10], 30 s",
+       checks={"falls": Check("max |e| over each 5-s window / over the window before", "<",
+                              1.0, "the error falls window by window"),
+               "converges": Check("max |e| over the last window / over the first", "<", 0.02,
+                                  "calibrated here"),
+               "in_box": Check("distance of the estimates outside [0.1, 10]", "<=", 1e-12,
+                               "the projection holds them"),
+               "box_active": Check("|least m1_hat - 0.1| / 0.1", "<=", 1e-6,
+                                   "the box was active"),
+               "estimates": Check("|m_hat - m| at the end, each mass", "<", 0.05,
+                                  "calibrated here"),
+               "lyapunov": Check("V(end) / V(0)", "<", 0.05, "V decreases overall")},
+       figure="adaptive_ct_craig")
+def adaptive_ct_craig(measure):
+    _, traj = claims.experiment("adaptive_ct_craig")
+    t, e = traj.t, traj["e"]
+    windows = np.array([np.max(np.abs(e[(t >= a) & (t < a + 5)])) for a in range(0, 30, 5)])
+    measure("falls", windows[1:] / windows[:-1])
+    measure("converges", windows[-1] / windows[0])
+    estimates = np.concatenate([traj["m1_hat"], traj["m2_hat"]])
+    measure("in_box", max(0.1 - estimates.min(), estimates.max() - 10.0, 0.0))
+    measure("box_active", abs(traj["m1_hat"].min() - 0.1) / 0.1)
+    measure("estimates", mass_error(traj) * TRUE_MASSES)
+    measure("lyapunov", traj["lyapunov"][-1] / traj["lyapunov"][0])
+
+
+def band_checks():
+    return {"band": Check("max ||r|| after 2 s / eps", "<=", 2.0,
+                          "000 Fig. 3.4.6: a band of size eps"),
+            "not_vanishing": Check("RMS ||r|| after 2 s / eps", ">=", 0.1,
+                                   "the band does not vanish (orders above the adaptive "
+                                   "controller's)")}
+
+
+def robust_band_of(experiment, measure):
+    setup, traj = claims.experiment(experiment)
+    eps = float(setup.controller.eps)
+    r_norm = np.linalg.norm(traj["r"][traj.t >= 2.0], axis=1)
+    measure("band", r_norm.max() / eps)
+    measure("not_vanishing", rms(r_norm) / eps)
+
+
+@claim("robust_band", source="000 Fig. 3.4.6", runs="experiment=robust_band",
+       setting="the boundary-layer robust controller on the arm", checks=band_checks(),
+       figure="robust_band")
+def robust_band(measure):
+    robust_band_of("robust_band", measure)
+
+
+@claim("linear_robust", source="000 linear example (Example 1)", runs="experiment=linear_robust",
+       setting="the robust controller on yddot + 3 ydot + 5 y = u, assumed (4, 2)",
+       checks=band_checks())
+def linear_robust(measure):
+    robust_band_of("linear_robust", measure)
+
+
+@claim("linear_adaptive", source="000 linear example (Example 1)",
+       runs="experiment=linear_adaptive",
+       setting="the LIP adaptive law on yddot + 3 ydot + 5 y = u, actual (3, 5), assumed (4, 2)",
+       checks={"a1": Check("|a1_hat - 3| at the end", "<", 0.03, "within 1 %"),
+               "a2": Check("|a2_hat - 5| at the end", "<", 0.05, "within 1 %"),
+               "converged": Check("max |r| after 15 s", "<", 1e-3, "r -> 0")},
+       figure="linear_adaptive")
+def linear_adaptive(measure):
+    _, traj = claims.experiment("linear_adaptive")
+    measure("a1", abs(traj["a1_hat"][-1] - 3.0))
+    measure("a2", abs(traj["a2_hat"][-1] - 5.0))
+    measure("converged", np.abs(traj["r"][traj.t >= 15]).max())
+
+
+@claim("modeling_error_vs_adaptive", source="003 Fig. 5",
+       runs="experiment=modeling_error_vs_adaptive",
+       setting="the modeling-error controller against Slotine-Li on qd = 0.1 (cos pi t, "
+               "sin pi t), 10 s",
+       checks={"no_larger": Check("modeling-error / Slotine-Li RMS error over the run, each "
+                                  "joint", "<=", 1.0, "003 Fig. 5"),
+               "masses": Check("|m_hat - m| / m at the end, each mass of both", "<=", 0.01,
+                               "both identify the masses"),
+               "gain_condition": Check("003's gain condition (eq. 19) met (1) or not (0)", "==",
+                                       1.0, "003's stability condition")},
+       figure="modeling_error_vs_adaptive")
+def modeling_error_vs_adaptive(measure):
+    runs = claims.modeling_error_vs_adaptive()
+    errors = {name: rms(traj["e"]) for name, (_, traj) in runs.items()}
+    measure("no_larger", errors["modeling_error"] / errors["slotine_li"])
+    for _, traj in runs.values():
+        measure("masses", mass_error(traj))
+    setup, _ = runs["modeling_error"]
+    report = setup.controller.report(setup.plant, setup.reference, 10.0)
+    measure("gain_condition", float(report["gain_condition_003"]["satisfied"]))
+
+
+@claim("adaptive_robust_friction", source='000 "adaptive plus robust"',
+       runs="claims.adaptive_robust_friction",
+       setting="Coulomb friction (norm sqrt 2) outside the regressor: the adaptive law alone and "
+               "with the robust term (bound F = 3, eps = 0.02), 15 s",
+       checks={"band": Check("max ||r|| after 10 s / eps with the robust term", "<=", 2.0,
+                             "000: a band of size eps"),
+               "better": Check("RMS ||r|| after 10 s with / without the robust term", "<", 0.5,
+                               "calibrated here")},
+       figure="adaptive_robust_friction")
+def adaptive_robust_friction(measure):
+    runs = claims.adaptive_robust_friction()
+    (_, adaptive), (setup, both) = runs["adaptive_lip"], runs["adaptive_robust"]
+    late = adaptive.t >= 10
+    r_adaptive = np.linalg.norm(adaptive["r"][late], axis=1)
+    r_both = np.linalg.norm(both["r"][late], axis=1)
+    measure("band", r_both.max() / float(setup.controller.eps))
+    measure("better", rms(r_both) / rms(r_adaptive))

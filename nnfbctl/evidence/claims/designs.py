@@ -1,0 +1,242 @@
+"""Claims of 001's design methods (``nnfb design``): the linear-quadratic designs reach
+scipy's Riccati solutions; H-infinity output feedback meets its gain bound (checked by the
+Hamiltonian and a frequency sweep, not the method's Riccati equation); the HJI design of the
+RTAC meets its L2 bound in simulation; the GHJB finds a known optimal value; constrained-input
+policy iteration keeps its bound and enlarges the region of attraction; the orbit injection
+reaches Bryson and Ho's radius."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from nnfbctl.evidence import claims
+from nnfbctl.evidence.claims.declared import Check, claim
+
+TOLERANCES = {"kleinman": (1e-10, "Kleinman 1968: Newton's method on the CARE, exact"),
+              "howard": (1e-10, "Hewer 1971: policy iteration on the DARE, exact"),
+              "hdp": (1e-8, "value iteration from P0 = 0 converges geometrically"),
+              "qlearning": (1e-6, "from simulated data with exploration noise")}
+
+
+def gap(method):
+    """``(first, last)``: the relative distance of the first and the last iterate's value
+    ``x0^T P_i x0`` from the optimum."""
+    rows, optimum = claims.lq_designs()[method]
+    return (abs(rows[0]["cost"] - optimum) / optimum, abs(rows[-1]["cost"] - optimum) / optimum)
+
+
+@claim("lq_designs", source="001 linear-quadratic designs", runs="claims.lq_designs",
+       setting="kleinman on plant=linear (CARE); howard, hdp and qlearning on "
+               "plant=linear_discrete (DARE), each from its default or a stabilizing start",
+       checks={**{method: Check(f"{method}: |x0' P x0 - x0' P* x0| / x0' P* x0 at the end",
+                                "<=", tolerance, origin)
+                  for method, (tolerance, origin) in TOLERANCES.items()},
+               "iterated": Check("the first iterate's distance / the method's tolerance", ">",
+                                 1e3, "each had to iterate")},
+       figure="lq_designs")
+def lq_designs(measure):
+    for method, (tolerance, _) in TOLERANCES.items():
+        first, last = gap(method)
+        measure(method, last)
+        measure("iterated", first / tolerance)
+
+
+def closed_loop_gain(method, K):
+    """``(A - B K C, C_z)`` with ``C_z^T C_z = Q + (K C)^T R (K C)``: the closed loop of
+    ``u = -K y`` and the output whose L2 norm is ``int x^T Q x + u^T R u``."""
+    A_cl = method.A - method.B @ K @ method.C
+    C_z = np.vstack([np.linalg.cholesky(method.Q).T,
+                     -np.linalg.cholesky(method.R).T @ K @ method.C])
+    return A_cl, C_z
+
+
+def hamiltonian_margin(A, B, C, gamma):
+    """Least ``|Re|`` of the eigenvalues of ``[[A, B B^T / gamma^2], [-C^T C, -A^T]]``: with
+    ``A`` stable, none on the imaginary axis means ``||C (sI - A)^-1 B||_inf < gamma``."""
+    H = np.block([[A, B @ B.T / gamma**2], [-C.T @ C, -A.T]])
+    return np.abs(np.linalg.eigvals(H).real).min()
+
+
+def swept_peak(A, B, C):
+    """``max sigma_max(C (jw I - A)^-1 B)`` over 20,001 frequencies from 0 to 1e3 rad/s (the
+    H-infinity norm to the grid's resolution, from below)."""
+    omegas = np.concatenate([[0.0], np.logspace(-4, 3, 20000)])
+    resolvents = 1j * omegas[:, None, None] * np.eye(A.shape[0]) - A
+    G = C @ np.linalg.solve(resolvents, np.broadcast_to(B, (len(omegas), *B.shape)))
+    return np.linalg.norm(G, ord=2, axis=(1, 2)).max()
+
+
+@claim("opfb_hinf", source="001 Theorem 1", runs="claims.opfb_hinf",
+       setting="H-infinity static output feedback u = -K y (Gadewadikar, Lewis & Abu-Khalaf "
+               "2006) on the F-16 short-period model (y = [alpha, q]) at the example's "
+               "gamma = 5 and at 3.6, and on 001's open-loop unstable 1.10 measuring x_2 at "
+               "gamma = 2; ||z||^2 = x^T Q x + u^T R u",
+       checks={"stable": Check("largest real part of the eigenvalues of A - B K C", "<", 0.0,
+                               "001 Theorem 1: the gain stabilizes"),
+               "hamiltonian": Check("least |Re| of the eigenvalues of the closed loop's "
+                                    "Hamiltonian at gamma", ">", 1e-8,
+                                    "none on the imaginary axis: the L2 gain is below gamma"),
+               "gain": Check("peak of sigma_max(C_z (jw - A + B K C)^-1 D) over 20,001 "
+                             "frequencies / gamma", "<", 1.0,
+                             "001 Theorem 1: the L2 gain from d to z below gamma"),
+               "reported": Check("|the design's reported l2_gain / that peak - 1|", "<=", 1e-4,
+                                 "the method reports the gain it reached"),
+               "open_loop": Check("the F-16's open-loop peak / gamma at gamma = 3.6", ">", 1.0,
+                                  "a bound the plant without feedback does not meet")})
+def opfb_hinf(measure):
+    for case, (method, design) in claims.opfb_hinf().items():
+        assert design.converged, case
+        A_cl, C_z = closed_loop_gain(method, design.result["K"])
+        measure("stable", np.linalg.eigvals(A_cl).real.max())
+        measure("hamiltonian", hamiltonian_margin(A_cl, method.D, C_z, method.gamma))
+        peak = swept_peak(A_cl, method.D, C_z)
+        measure("gain", peak / method.gamma)
+        measure("reported", abs(design.summary["l2_gain"] / peak - 1))
+        if case == "f16 at gamma = 3.6":
+            open_loop = swept_peak(method.A, method.D, np.linalg.cholesky(method.Q).T)
+            measure("open_loop", open_loop / method.gamma)
+
+
+@claim("hji_rtac", source="001 Algorithm 1", runs="claims.hji_rtac",
+       setting="the HJI value of the RTAC (Abu-Khalaf, Lewis & Huang 2006) with |u| <= 2, "
+               "gamma = 15, on its mesh |x_i| <= 0.5; from x(0) = 0 under decaying sines, a "
+               "pulse and the design's worst case d* on top, 40 s",
+       checks={"value": Check("largest rise of V_j over the outer iterations", "<=", 1e-9,
+                              "001: the value does not increase"),
+               "residual": Check("HJI residual of the last value on the mesh", "<", 0.01,
+                                 "the value solves the HJI"),
+               "positive": Check("least eigenvalue of the value's quadratic part P", ">", 0.0,
+                                 "V is positive definite"),
+               "region": Check("max |x_i| / the mesh bound 0.5, each disturbance", "<=", 1.0,
+                               "the bound holds on the region the design was made on"),
+               "l2_gain": Check("max over t of int ||z||^2 / (gamma^2 int ||d||^2), each "
+                                "disturbance", "<=", 1.0,
+                                "001: int ||z||^2 <= gamma^2 int ||d||^2"),
+               "storage": Check("max |V(x) + int ||z||^2 - gamma^2 int (||d||^2 - ||d - "
+                                "d*||^2)| / (gamma^2 int ||d||^2), each disturbance", "<=",
+                                0.02, "the HJI along the run: V is the storage function "
+                                "(to the mesh's fit)"),
+               "open_loop": Check("without control, the resonant disturbance's int ||z||^2 "
+                                  "/ (gamma^2 int ||d||^2)", ">", 1.0,
+                                  "the bound is the design's")})
+def hji_rtac(measure):
+    method, design, rows, runs = claims.hji_rtac()
+    assert design.converged
+    values = np.array([row["value"] for row in rows])
+    measure("value", np.diff(values).max() if len(values) > 1 else 0.0)
+    measure("residual", rows[-1]["hji_residual"])
+    measure("positive", np.linalg.eigvalsh(np.asarray(design.result["P"])).min())
+    bound = method.gamma**2
+    for name, (x, integrals, value) in runs.items():
+        z2, d2, miss = integrals.T
+        started = d2 > 1e-8
+        if name == "open loop":
+            measure("open_loop", z2[-1] / (bound * d2[-1]))
+            continue
+        measure("region", np.abs(x).max() / 0.5)
+        measure("l2_gain", (z2[started] / (bound * d2[started])).max())
+        measure("storage", np.abs(value + z2 - bound * (d2 - miss)).max() / (bound * d2[-1]))
+
+
+@claim("ghjb_known_value", source="001 nonlinear policy iteration", runs="claims.ghjb",
+       setting="the GHJB solved by least squares for a polynomial value (Beard, Saridis & "
+               "Wen 1997) from the LQR of the linearization: on Nevistic & Primbs's example "
+               "(Vrabie & Lewis 2009) with V* = x1^2/2 + x2^2, and on a linear plant",
+       checks={"weights": Check("max |weights of x1^2, x1 x2, x2^2 - (1/2, 0, 1)|", "<=",
+                                1e-6, "the closed-form optimum"),
+               "control": Check("max |u - u*| on 50 states of [-2, 2]^2, u* = -(cos 2x1 + 2) "
+                                "x2", "<=", 1e-6, "the closed-form optimal control"),
+               "start": Check("residual of the first iterate (the LQR)", ">", 1e-2,
+                              "the LQR is not u*: the iteration does the work"),
+               "converged": Check("residual of the last iterate", "<", 1e-10,
+                                  "the GHJB solved"),
+               "linear": Check("on a linear plant, max |weights - (P11, 2 P12, P22)| of "
+                               "scipy's CARE", "<=", 1e-8,
+                               "the GHJB of a linear plant is Kleinman's Lyapunov equation")})
+def ghjb_known_value(measure):
+    (plant, design, rows), (quadratic, P) = claims.ghjb()
+    assert design.converged and quadratic.converged
+    measure("weights", np.abs(np.asarray(design.result["weights"]) - [0.5, 0.0, 1.0]).max())
+    states = np.random.default_rng(0).uniform(-2.0, 2.0, (50, 2))
+    u = np.array([design.policy.control(plant, jnp.asarray(x))[0] for x in states])
+    measure("control", np.abs(u + (np.cos(2 * states[:, 0]) + 2) * states[:, 1]).max())
+    measure("start", rows[0]["residual"])
+    measure("converged", rows[-1]["residual"])
+    measure("linear", np.abs(np.asarray(quadratic.result["weights"])
+                             - [P[0, 0], 2 * P[0, 1], P[1, 1]]).max())
+
+
+@claim("pi_constrained", source="001 constrained-input policy iteration",
+       runs="claims.pi_constrained",
+       setting="001's example (Abu-Khalaf & Lewis 2005): |u| <= 1, V15 (even polynomials to "
+               "order 6) by least squares from the saturated LQR, the regions of attraction "
+               f"on a {claims.PI_CONSTRAINED_GRID} x {claims.PI_CONSTRAINED_GRID} grid of "
+               "|x_i| <= 1.5; from x0 = (0.8, 0), 30 s",
+       checks={"monotone": Check("largest rise of the mean value over the mesh / its first",
+                                 "<=", 1e-3, "policy iteration: the cost does not increase "
+                                 "(to the least squares' residual)"),
+               "decreased": Check("last mean value / first", "<", 1 - 1e-3,
+                                  "the iteration improves on the saturated LQR"),
+               "region": Check("region of attraction's area / the saturated LQR's", ">=", 1.2,
+                               "calibrated here: measured 1.33"),
+               "bounded": Check("max |u| of the design over |x_i| <= 3", "<=", 1.0,
+                                "the non-quadratic cost keeps u within the bound"),
+               "unbounded": Check("max |R^-1 g^T grad V / 2| there (the control without the "
+                                  "bound, of the same value)", ">", 10.0,
+                                  "the bound is the cost's doing"),
+               "stabilized": Check("|x| at 30 s from (0.8, 0) under the design", "<", 1e-3,
+                                   "a state beyond the saturated LQR's region"),
+               "run_bounded": Check("max |u| of that run", "<=", 1.0, "within the bound"),
+               "lqr_lost": Check("the saturated LQR from (0.8, 0) diverged (1) or not (0)",
+                                 "==", 1.0, "its region ends near 0.69 on the x1 axis")})
+def pi_constrained(measure):
+    plant, design, rows, runs = claims.pi_constrained()
+    assert design.converged and len(rows) >= 3
+    cost = np.array([row["cost"] for row in rows])
+    measure("monotone", np.diff(cost).max() / cost[0])
+    measure("decreased", cost[-1] / cost[0])
+    measure("region", design.summary["roa_area"] / design.summary["roa_area_initial"])
+    states = jnp.stack(jnp.meshgrid(*[jnp.linspace(-3, 3, 61)] * 2), -1).reshape(-1, 2)
+    policy = design.policy
+    measure("bounded", float(jnp.abs(jax.vmap(lambda x: policy.control(plant, x))(states)).max()))
+    unbounded = jax.vmap(lambda x: -0.5 * plant.B.T @ policy.gradient(x))(states)
+    measure("unbounded", float(jnp.abs(unbounded).max()))
+    designed = runs["designed"]
+    assert designed.status == "ok"
+    measure("stabilized", np.linalg.norm(designed["x"][-1]))
+    measure("run_bounded", np.abs(designed["u"]).max())
+    measure("lqr_lost", float(runs["saturated LQR"].status == "diverged"))
+
+
+BRYSON_HO_RADIUS = 1.525  # Bryson & Ho 1975, pp. 66-69 (three decimals)
+
+
+@claim("orbit_transfer", source="001 rocket orbit injection", runs="claims.orbit_transfer",
+       setting="the thrust-angle program to the largest circular orbit in t_f = 3.32 (Bryson "
+               "& Ho 1975): Pontryagin's principle, Newton's method on the initial costates; "
+               "the program played back, and tangential thrust for as long",
+       checks={"radius": Check("|r(t_f) - 1.525|", "<", 1e-3, "Bryson & Ho's optimum"),
+               "circular": Check("max of |w(t_f)| and |v(t_f) - sqrt(mu / r(t_f))| of the "
+                                 "shooting", "<", 1e-6, "the terminal conditions"),
+               "played_back": Check("|r(t_f) of the played-back program - the shooting's|",
+                                    "<", 1e-4, "the program reaches the orbit in a run"),
+               "played_circular": Check("|w(t_f)| and |v - sqrt(mu / r)| of the played-back "
+                                        "program", "<", 1e-4, "on a circular orbit"),
+               "tangential": Check("tangential thrust's r(t_f) - the optimum's", ">", 0.4,
+                                   "calibrated here: measured 0.43, it climbs higher"),
+               "escaping": Check("tangential thrust's w(t_f), and its energy at t_f", ">", 0.0,
+                                 "still climbing with positive energy: escaping, not on a "
+                                 "circular orbit (w = 0.59)")})
+def orbit_transfer(measure):
+    design, rows, runs = claims.orbit_transfer()
+    summary = design.summary
+    assert design.converged and rows[-1]["residual"] < 1e-9
+    measure("radius", abs(summary["r_final"] - BRYSON_HO_RADIUS))
+    measure("circular", max(abs(summary["w_final"]), abs(summary["circular_speed_error"])))
+    optimal, tangential = runs["optimal"], runs["tangential"]
+    assert abs(optimal.t[-1] - 3.32) < 1e-9
+    measure("played_back", abs(optimal["r"][-1, 0] - summary["r_final"]))
+    measure("played_circular", [abs(optimal["w"][-1, 0]),
+                                abs(optimal["circular_speed_error"][-1])])
+    measure("tangential", tangential["r"][-1, 0] - summary["r_final"])
+    measure("escaping", [tangential["w"][-1, 0], tangential["energy"][-1]])

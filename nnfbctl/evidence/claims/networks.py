@@ -1,0 +1,184 @@
+"""Claims of the NN family (CATALOG 3.4; 002 Tables 1-3, eqs. 12-14, 31-33, 37-43, 49-56; 001
+critic) on ``experiment=nn_family``: the two-link arm on Lewis's reference, Kv = 20, Lam = 5,
+20 s, the final window 15-20 s; each run is ``nnfb run experiment=nn_family controller=NAME``."""
+
+import numpy as np
+
+from nnfbctl.evidence import claims
+from nnfbctl.evidence.claims.declared import Check, claim
+from nnfbctl.evidence.claims.measures import final_rms, window
+
+CMAC = ("controller.basis=cmac", "controller.F=500", "controller.kappa=0.005")
+
+
+def run(controller, *overrides):
+    return claims.experiment("nn_family", f"controller={controller}", *overrides)[1]
+
+
+def error_norm_rms(traj, start, stop=np.inf):
+    """RMS over the window of ``||e||`` (both joints together)."""
+    return float(np.sqrt(np.mean(np.sum(traj["e"][window(traj, start, stop)] ** 2, axis=1))))
+
+
+PLATEAU = {"plateau": Check("|max of a weight norm over 15-20 s - over 10-15 s| / over 10-15 s",
+                            "<=", 0.05, "the weights stay bounded (000 Theorem 1)"),
+           "below_peak": Check("max of a weight norm over 15-20 s / its earlier peak", "<=",
+                               1.05, "no growth past the transient")}
+
+
+def measure_plateau(measure, traj, *names):
+    for name in names:
+        middle, last = traj[name][window(traj, 10, 15)].max(), traj[name][window(traj, 15)].max()
+        measure("plateau", abs(last - middle) / middle)
+        measure("below_peak", last / traj[name].max())
+
+
+@claim("nn_hebbian", source="002 Table 2", runs="experiment=nn_family controller=nn_hebbian",
+       setting="Hebbian tuning with the Table 1 constants",
+       checks={"near_nn": Check("final-window RMS error / nn's, each joint", "<=", 1.5,
+                                '002: "a slight increase in the magnitude of the tracking '
+                                'error", measured 0.79, 0.78'),
+               "pd_over": Check("PD's final-window RMS error / the net's, each joint", ">=",
+                                3.0, "calibrated here: measured 6.8, 5.9"),
+               **PLATEAU},
+       figure="nn_family", slow=True)
+def nn_hebbian(measure):
+    hebbian, nn, pd = run("nn_hebbian"), run("nn"), run("pd")
+    measure("near_nn", final_rms(hebbian) / final_rms(nn))
+    measure("pd_over", final_rms(pd) / final_rms(hebbian))
+    measure_plateau(measure, hebbian, "W_norm", "V_norm")
+
+
+def flnn_checks(factor, origin):
+    return {"bounded": Check("max |e| after 5 s [rad]", "<", 0.3, "calibrated here"),
+            "pd_over": Check("PD's final-window RMS error / the net's, each joint", ">=",
+                             factor, origin),
+            **PLATEAU}
+
+
+def measure_flnn(measure, *overrides):
+    flnn, pd = run("flnn", *overrides), run("pd")
+    measure("bounded", np.abs(flnn["e"][window(flnn, 5)]).max())
+    measure("pd_over", final_rms(pd) / final_rms(flnn))
+    measure_plateau(measure, flnn, "W_norm")
+
+
+@claim("flnn_rbf", source="002 eqs. 12-14", runs="experiment=nn_family controller=flnn",
+       setting="the functional-link net, only W tuned, 5^4 Gaussians on [-1.5, 1.5]",
+       checks=flnn_checks(5.0, "calibrated here: measured 8.6, 8.1"), figure="nn_family",
+       slow=True)
+def flnn_rbf(measure):
+    measure_flnn(measure)
+
+
+@claim("flnn_cmac", source="002 Fig. 3",
+       runs="experiment=nn_family controller=flnn controller.basis=cmac",
+       setting="5^4 CMAC triangles, F = 500, kappa = 0.005 (a triangle is active in a "
+               "sixteenth of the cells: a higher rate and less leakage)",
+       checks=flnn_checks(2.0, "calibrated here: measured 2.6, 2.7"), figure="nn_family",
+       slow=True)
+def flnn_cmac(measure):
+    measure_flnn(measure, *CMAC)
+
+
+@claim("nn_preprocessed", source="002 eq. 33",
+       runs="experiment=nn_family controller=nn controller.input=preprocessed",
+       setting="nn with the preprocessed input against the plain input (002 eq. 22)",
+       checks={"plain_over": Check("plain / preprocessed final-window RMS error, each joint",
+                                   ">=", 2.0, '002: it "introduces some of the nonlinearities '
+                                   'inherent to robot arm dynamics", measured 5.2, 3.6')},
+       figure="nn_family", slow=True)
+def nn_preprocessed(measure):
+    measure("plain_over", final_rms(run("nn")) / final_rms(run(
+        "nn", "controller.input=preprocessed")))
+
+
+@claim("nn_partitioned", source="002 eqs. 31-32",
+       runs="experiment=nn_family controller=nn_partitioned controller.known=[G]",
+       setting="G computed from the model, subnets of 10 (M zeta1), 10 (Vm zeta2) and 5 (F) "
+               "hidden units, against nn with 25",
+       checks={"beats": Check("partitioned / unpartitioned final-window RMS error, each joint",
+                              "<=", 0.75, '002: known terms "reduce the burden of expectation '
+                              'on the NN", measured 0.53, 0.55')},
+       figure="nn_family", slow=True)
+def nn_partitioned(measure):
+    partitioned = run("nn_partitioned", "controller.known=[G]")
+    assert "W_G_norm" not in partitioned.signals and "W_M_norm" in partitioned.signals
+    measure("beats", final_rms(partitioned) / final_rms(run("nn", "controller.hidden=25")))
+
+
+def learning_checks(ratio, origin):
+    return {"bounded": Check("max |e| after 1 s [rad]", "<", 0.3, "calibrated here"),
+            "learns": Check("RMS ||e|| over 15-20 s / over 0-5 s", "<=", ratio, origin)}
+
+
+@claim("dral", source="002 eqs. 42-43", runs="experiment=nn_family controller=dral",
+       setting="the net sees only R = sgn(r)",
+       checks={**learning_checks(0.5, '002: "the PD critic loop keeps the error bounded until '
+                                      'the NN ... begins to learn ... then the tracking '
+                                      'performance improves", measured 0.29'),
+               "logged_r": Check("max |logged sum |r_i| - recomputed| / max (eq. 42)", "<=",
+                                 1e-12, "the logged signal is the formula's"),
+               **PLATEAU},
+       figure="nn_family", slow=True)
+def dral(measure):
+    traj = run("dral")
+    assert set(np.unique(traj["reinforcement"])) <= {-1.0, 0.0, 1.0}
+    measure("bounded", np.abs(traj["e"][window(traj, 1)]).max())
+    measure("learns", error_norm_rms(traj, 15) / error_norm_rms(traj, 0, 5))
+    recomputed = np.abs(traj["r"]).sum(axis=1)
+    measure("logged_r", np.abs(traj["lyapunov_r"] - recomputed).max() / recomputed.max())
+    measure_plateau(measure, traj, "W_norm")
+
+
+@claim("critic_nn", source="001 adaptive reinforcement learning",
+       runs="experiment=nn_family controller=critic_nn", setting="a critic net shapes R",
+       checks={**learning_checks(0.6, "calibrated here: measured 0.52"),
+               "critic_contributes": Check("mean |R - sgn(r)| over the final window", ">",
+                                           1e-3, "the critic's output is not just sgn(r)"),
+               **PLATEAU},
+       figure="nn_family", slow=True)
+def critic_nn(measure):
+    traj = run("critic_nn")
+    measure("bounded", np.abs(traj["e"][window(traj, 1)]).max())
+    measure("learns", error_norm_rms(traj, 15) / error_norm_rms(traj, 0, 5))
+    late = traj.t >= 15
+    R, r = traj["critic_output"][late], traj["r"][late]
+    assert np.all(np.isfinite(R))
+    measure("critic_contributes", np.mean(np.abs(R - np.sign(r))))
+    measure_plateau(measure, traj, "action_W_norm", "critic_W_norm")
+
+
+@claim("nn_family_variants", source="002 eqs. 49-56, 37-41, Table 3",
+       runs="claims.nn_family",
+       setting="members that change one piece of Table 1, each with its own file's settings: "
+               "the gains from the HJB design (hjb_nn: K = I, Lam = 5, R^-1 = 20), the "
+               "velocity from the NN observer with only q measured (nn_observer), the digital "
+               "law at T = 5 ms (nn_discrete)",
+       checks={"near_nn": Check("final-window RMS error / nn's, each joint and member "
+                                "(against PD: nn_family_over_pd)", "<=", 1.25,
+                                "calibrated here: measured up to 1.05")},
+       figure="nn_family", slow=True)
+def nn_family_variants(measure):
+    runs = claims.nn_family()
+    assert runs["nn_observer"][0].plant.measured_outputs == ("q",)
+    assert runs["nn_discrete"][0].sampling.period == 0.005
+    nn = final_rms(runs["nn"][1])
+    for name in ("hjb_nn", "nn_observer", "nn_discrete"):
+        measure("near_nn", final_rms(runs[name][1]) / nn)
+
+
+@claim("nn_family_over_pd", source="002 Tables 1-3, 001 critic", runs="claims.nn_family",
+       setting="every NN controller of the sweep of experiment=nn_family",
+       checks={"pd_over": Check("PD's final-window RMS error / the member's, each joint and "
+                                "member", ">=", 3.0,
+                                "calibrated here: the least is critic_nn's, 3.4 on joint 1")},
+       figure="nn_family", slow=True)
+def nn_family_over_pd(measure):
+    runs = claims.nn_family()
+    assert {"nn", "hjb_nn", "nn_observer", "nn_discrete"} <= set(runs)
+    assert all(traj.status == "ok" for _, traj in runs.values())
+    pd = final_rms(runs["pd"][1])
+    for name, (_, traj) in runs.items():
+        if name != "pd":
+            measure("pd_over", pd / final_rms(traj))

@@ -1,0 +1,165 @@
+"""Claims of the sources' open-loop dynamical systems (CATALOG 1.11), each run from its
+experiment file (``nnfb run experiment=NAME`` runs the same)."""
+
+import numpy as np
+
+from nnfbctl.evidence import claims
+from nnfbctl.evidence.claims.declared import Check, claim
+
+
+def relative_difference(logged, recomputed):
+    """max |logged - recomputed| / max |recomputed|."""
+    return float(np.max(np.abs(logged - recomputed)) / np.max(np.abs(recomputed)))
+
+
+def logged(tolerance):
+    return Check("max |logged - recomputed from the state| / max |recomputed|", "<=",
+                 tolerance, "the logged signal is the formula's, to round-off")
+
+
+@claim("volterra_orbit", source='001 "Volterra\'s fishes"', runs="experiment=volterra_orbit",
+       setting="without overcrowding, from (2, 2), 200 s (RK4, dt = 0.01): a closed orbit",
+       checks={"logged": logged(1e-12),
+               "first_integral": Check("max |V - V(0)| / |V(0)| of V = d x1 - c ln x1 + b x2 "
+                                       "- a ln x2", "<", 1e-8,
+                                       "conserved: it drifts by about 1e-10"),
+               "periods": Check("orbits travelled (crossings of x2 = a/b with x1 > c/d)", ">=",
+                                20, "many periods"),
+               "returns": Check("spread of x1 at the crossings", "<", 1e-2,
+                                "the same point of the orbit each period (the grid is 0.01)"),
+               "orbit": Check("range of x1 and of x2", ">", 1.0, "an orbit, not a point")})
+def volterra_orbit(measure):
+    setup, traj = claims.experiment("volterra_orbit")
+    p = setup.plant
+    x1, x2 = traj["x"][:, 0], traj["x"][:, 1]
+    a, b, c, d = (float(getattr(p, k)) for k in "abcd")
+    V = d * x1 - c * np.log(x1) + b * x2 - a * np.log(x2)
+    assert (x1[0], x2[0]) == (2.0, 2.0)
+    measure("logged", relative_difference(traj["lyapunov"], V))
+    measure("first_integral", np.max(np.abs(V - V[0])) / abs(V[0]))
+    crossings = np.nonzero((x2[:-1] < a / b) & (x2[1:] >= a / b) & (x1[:-1] > c / d))[0]
+    measure("periods", len(crossings))
+    measure("returns", np.ptp(x1[crossings]))
+    measure("orbit", [np.ptp(x1), np.ptp(x2)])
+
+
+@claim("volterra_overcrowding", source='001 "Effects of overcrowding"',
+       runs="experiment=volterra_overcrowding",
+       setting="overcrowding e = 0.5: the trajectory converges to x* = (1, 0.5), 60 s",
+       checks={"logged": logged(1e-12),
+               "decay": Check("max distance to x* over each 10-s window / over the window "
+                              "before", "<", 0.15, "exp(-10/4) = 0.08 from the eigenvalues "
+                              "-1/4 +- 0.66 i at x*"),
+               "converged": Check("max distance to x* after 50 s", "<", 1e-4,
+                                  "calibrated here from the rate above"),
+               "lyapunov": Check("largest increase of V about x* between samples", "<", 1e-12,
+                                 "its rate -e d (x1 - x1*)^2 <= 0: round-off only")})
+def volterra_overcrowding(measure):
+    _, traj = claims.experiment("volterra_overcrowding")
+    distance = np.linalg.norm(traj["x"] - np.array([1.0, 0.5]), axis=1)
+    measure("logged", relative_difference(traj["equilibrium_distance"], distance))
+    t = traj.t
+    windows = np.array([distance[(t >= s) & (t < s + 10)].max() for s in range(0, 60, 10)])
+    measure("decay", windows[1:] / windows[:-1])
+    measure("converged", distance[t >= 50].max())
+    measure("lyapunov", np.max(np.diff(traj["lyapunov"])))
+
+
+def tcnn_stretching(setup, traj):
+    """``ln |dy_{k+1}/dy_k|`` recomputed from the logged y and z with 001's constants."""
+    p = setup.plant
+    a, eps = float(p.a), float(p.eps)
+    assert (a, eps, float(p.I0), float(p.g), float(p.b)) == (0.9, 1 / 250, 0.65, 1e-4, 1e-3)
+    y, z = traj["y"][:, 0], traj["z"][:, 0]
+    x = 1 / (1 + np.exp(-y / eps))
+    return np.log(np.abs(a - z * x * (1 - x) / eps))
+
+
+@claim("tcnn_chaos", source="001 chaotic NN (Jun Wang), its MATLAB constants",
+       runs="experiment=tcnn_chaos",
+       setting="z_1 = 0.08 decaying by 0.999 per iteration, 2000 iterations; the largest "
+               "Lyapunov exponent estimate is the mean of ln |dy_{k+1}/dy_k| (the Jacobian is "
+               "triangular with 1 - b below)",
+       checks={"logged": Check("max |logged - recomputed| of ln |dy_{k+1}/dy_k|", "<=", 1e-9,
+                               "the logged signal is the formula's, to round-off"),
+               "annealing": Check("max |z_k / (0.08 * 0.999^k) - 1|", "<=", 1e-12,
+                                  "001's self-feedback decay"),
+               "chaotic": Check("exponent estimate over the first 200 iterations", ">", 0.05,
+                                "chaos: measured about 0.16"),
+               "wandered": Check("max |y_{k+1} - y_k| over the first 200 iterations", ">", 1e-2,
+                                 "it did wander"),
+               "settled": Check("exponent estimate after iteration 1000 (z < 0.03)", "<", 0.0,
+                                "convergence"),
+               "converged": Check("max |y_{k+1} - y_k| after iteration 1000", "<", 1e-6,
+                                  "the neuron has converged"),
+               "nearby_agree": Check("|separation of runs from y0 and y0 + 1e-10 / "
+                                     "(1e-10 exp(sum of ln |dy_{k+1}/dy_k|)) - 1| while the "
+                                     "separation is under 1e-6", "<", 0.1,
+                                     "the estimate is the separation's growth (10 %)"),
+               "linear_regime": Check("iterations the separation stays under 1e-6", ">", 10,
+                                      "a linear regime to compare in"),
+               "separation_grows": Check("separation at the end of that regime / 1e-10", ">",
+                                         1e3, "nearby trajectories diverge")})
+def tcnn_chaos(measure):
+    setup, traj = claims.experiment("tcnn_chaos")
+    stretching = tcnn_stretching(setup, traj)
+    measure("logged", np.max(np.abs(traj["stretching"] - stretching)))
+    y, z = traj["y"][:, 0], traj["z"][:, 0]
+    measure("annealing", np.max(np.abs(z / (0.08 * 0.999 ** np.arange(len(z))) - 1)))
+    chaotic, settled = slice(0, 200), slice(1000, None)
+    measure("chaotic", stretching[chaotic].mean())
+    measure("wandered", np.max(np.abs(np.diff(y[chaotic]))))
+    measure("settled", stretching[settled].mean())
+    measure("converged", np.max(np.abs(np.diff(y[settled]))))
+    short, traj = claims.experiment("tcnn_chaos", "sim.t_final=50")
+    _, near = claims.experiment("tcnn_chaos", "sim.t_final=50", "plant.y0=0.2830000001")
+    separation = np.abs(near["y"][:, 0] - traj["y"][:, 0])
+    growth = np.exp(np.cumsum(tcnn_stretching(short, traj))[:-1])
+    linear = int(np.argmax(separation[1:] >= 1e-6))  # the steps before the first large one
+    measure("linear_regime", linear)
+    measure("nearby_agree", np.abs(separation[1:][:linear] / (separation[0] * growth[:linear])
+                                   - 1))
+    measure("separation_grows", separation[1:][linear] / separation[0])
+
+
+def hopfield_energy(plant, x, discrete):
+    """Hopfield's energy recomputed from the logged state (tanh, gain 1, bias 0)."""
+    W = np.asarray(plant.weights)
+    v = np.tanh(x)
+    G = x * v - np.log(np.cosh(x))
+    c = 1 - np.asarray(plant.p) if discrete else 1.0
+    return -0.5 * np.einsum("ti,ij,tj->t", v, W, v) + np.sum(c * G, axis=1)
+
+
+def energy_checks(**more):
+    return {"logged": logged(1e-10),
+            "non_increasing": Check("largest increase of the energy between samples", "<",
+                                    1e-12, "a Lyapunov function of the net: round-off only"),
+            "falls": Check("E(0) - E(end)", ">", 0.5, "the net moves: calibrated here"),
+            **more}
+
+
+@claim("hopfield_energy", source="002 eq. 16", runs="experiment=hopfield_energy",
+       setting="the continuous Hopfield net with symmetric weights (Hopfield 1984 energy)",
+       checks=energy_checks(settled=Check("|x'| at the end", "<", 1e-6, "the net settles")))
+def hopfield_energy_claim(measure):
+    setup, traj = claims.experiment("hopfield_energy")
+    energy = hopfield_energy(setup.plant, traj["x"], discrete=False)
+    measure("logged", relative_difference(traj["energy"], energy))
+    measure("non_increasing", np.max(np.diff(energy)))
+    measure("falls", energy[0] - energy[-1])
+    x = traj["x"][-1]
+    measure("settled", np.max(np.abs(-x + np.asarray(setup.plant.weights) @ np.tanh(x))))
+
+
+@claim("hopfield_discrete_energy", source="002 eq. 18",
+       runs="experiment=hopfield_discrete_energy",
+       setting="the discrete Hopfield net, p = 0.5, every neuron updated at once (energy with "
+               "the weights 1 - p)",
+       checks=energy_checks())
+def hopfield_discrete_energy(measure):
+    setup, traj = claims.experiment("hopfield_discrete_energy")
+    energy = hopfield_energy(setup.plant, traj["x"], discrete=True)
+    measure("logged", relative_difference(traj["energy"], energy))
+    measure("non_increasing", np.max(np.diff(energy)))
+    measure("falls", energy[0] - energy[-1])
