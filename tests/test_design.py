@@ -58,7 +58,10 @@ def test_the_designed_gain_and_closed_loop_poles_are_python_controls(tmp_path, o
     K_control, _, poles_lqr = (control.dlqr if discrete else control.lqr)(A, B, Q, R)
     K = np.array(document["controller"]["K"])
     np.testing.assert_allclose(K, K_control, rtol=1e-8)
-    closed = control.ss(A - B @ K, B, np.eye(2), 0, dt=True if discrete else 0)
+    period = document["closed_loop"]["sample_time"]
+    assert period == (0.1 if discrete else None)  # linear_discrete's zero-order hold
+    closed = control.ss(A - B @ K, B, np.eye(2), 0, dt=period if discrete else 0)
+    assert closed.isdtime(strict=True) == discrete
     poles = (np.array(document["closed_loop"]["poles_real"])
              + 1j * np.array(document["closed_loop"]["poles_imag"]))
     np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(closed.poles()),
@@ -69,10 +72,12 @@ def test_the_designed_gain_and_closed_loop_poles_are_python_controls(tmp_path, o
     matlab = loadmat(folder / "controller.mat")
     np.testing.assert_array_equal(matlab["K"], K)
     np.testing.assert_array_equal(matlab["A_cl"], A - B @ K)
+    assert float(matlab["Ts"]) == (0.1 if discrete else 0.0)
     printed = re.search(r"gain K = \[([^]]*)\]  \(u = -K x\)", result.stdout).group(1)
     np.testing.assert_allclose([float(v) for v in printed.split(", ")], K[0], rtol=1e-5)
-    assert re.search(r"closed-loop poles \((discrete|continuous) time, linearized at 0\): "
-                     r".*: stable$", result.stdout, re.M)
+    when = "discrete time, T = 0.1 s" if discrete else "continuous time"
+    assert re.search(rf"closed-loop poles \({when}, linearized at 0\): .*: stable$",
+                     result.stdout, re.M)
 
 
 def test_design_folder_and_the_designed_controller_in_closed_loop(tmp_path):

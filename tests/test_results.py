@@ -2,6 +2,7 @@
 ``nnfb summary`` on top of them."""
 
 import json
+import re
 
 import matplotlib
 import numpy as np
@@ -138,6 +139,43 @@ def test_units_are_in_the_parquet_fields_and_the_frame(folders):
                 "r_1": "rad/s", "tau_1": "N·m", "W_norm": "a.u."}
     assert {name: fields[name] for name in expected} == expected
     assert nnfbctl.load_run(run).attrs["units"] == fields
+
+
+def test_a_discrete_time_run_counts_steps_of_its_sample_time(tmp_path):
+    """``linear_discrete`` declares its zero-order hold's 0.1 s; the log's ``t`` of a map counts
+    steps (unit ``step``, drawn as ``k [step]``), and the config keeps the sample time."""
+    result = nnfb("run", "plant=linear_discrete", "controller=none", "sim=map",
+                  "sim.t_final=20", "record.final_window=10", "record.every=1",
+                  "hydra.run.dir=run", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    run = nnfbctl.load_run(tmp_path / "run")
+    assert run.attrs["units"]["t"] == "step" and run.index[1] - run.index[0] == 1
+    assert run.attrs["config"]["plant"]["sample_time"] == 0.1
+    assert figures.run_figure(run).axes[-1].get_xlabel() == "k [step]"
+
+
+def test_only_a_discrete_time_plant_has_a_sample_time():
+    from nnfbctl.config.build import job_config
+    from nnfbctl.config.compose import compose
+    from nnfbctl.kernel.errors import ConfigError
+    from nnfbctl.kernel.paths import CONF_DIR
+    from nnfbctl.kernel.registry import build_component
+
+    def build_plant(overrides):
+        return build_component(job_config(compose(overrides))["plant"], "plant")
+
+    for path in sorted((CONF_DIR / "plant").glob("*.yaml")):
+        plant = build_plant([f"plant={path.stem}"])
+        period = plant.sample_time
+        assert period is None or (plant.discrete_time and period > 0), path.stem
+    assert build_plant(["plant=linear_discrete"]).sample_time == 0.1
+    for overrides, message in [(["plant=linear", "plant.sample_time=0.1"],
+                                "plant.sample_time: only a discrete-time plant has a sample "
+                                "time (plant.discrete=true)"),
+                               (["plant=linear_discrete", "plant.sample_time=-1"],
+                                "plant.sample_time: must be > 0, got -1")]:
+        with pytest.raises(ConfigError, match=re.escape(message)):
+            build_plant(overrides)
 
 
 @pytest.mark.parametrize("overrides, expected", [

@@ -7,3 +7,4 @@ D: null          # disturbance input matrix (001's H-infinity problem); null: no
 x0: [1.0, 0.0]
 u_max: null      # |u_i| <= u_max when given
 discrete: false
+sample_time: null  # discrete: the seconds one step stands for (null: not given)

@@ -10,3 +10,4 @@ D: null          # disturbance input matrix; null: none
 x0: [1.0, 0.0]
 u_max: null      # |u_i| <= u_max when given
 discrete: true
+sample_time: 0.1   # seconds per step: A, B are the zero-order-hold discretization above

@@ -103,8 +103,10 @@ def run_design(cfg, out_dir, choices, overrides=()):
         poles = linear["poles"]
         stable = (np.abs(poles).max() < 1) if plant.discrete_time else (poles.real.max() < 0)
         document["closed_loop"] = {"time": "discrete" if plant.discrete_time else "continuous",
+                                   "sample_time": plant.sample_time,
                                    "poles_real": poles.real, "poles_imag": poles.imag,
                                    "stable": bool(stable)}
+        linear["sample_time"] = plant.sample_time if plant.discrete_time else 0.0
     with interrupts.held():
         write_design_folder(out_dir, document, iterations.rows,
                             f"{name} on {document['plant']}", linear)
@@ -129,8 +131,10 @@ def report(out_dir, document, plant):
                  "y" if document["controller"]["law"] == "output_feedback" else "x")
         poles = np.asarray(closed_loop["poles_real"]) + 1j * np.asarray(closed_loop["poles_imag"])
         shown = ", ".join(f"{p.real:.6g}" if abs(p.imag) < 1e-12 else f"{p:.6g}" for p in poles)
-        log.info("  closed-loop poles (%s time, linearized at 0): %s: %s", closed_loop["time"],
-                 shown, "stable" if closed_loop["stable"] else "NOT stable")
+        period = closed_loop.get("sample_time")
+        when = closed_loop["time"] + " time" + (f", T = {period:g} s" if period else "")
+        log.info("  closed-loop poles (%s, linearized at 0): %s: %s", when, shown,
+                 "stable" if closed_loop["stable"] else "NOT stable")
         log.info("  K, A, B, C and the poles for MATLAB: %s",
                  display_path(Path(out_dir) / "controller.mat"))
     if document["controller"] is not None:

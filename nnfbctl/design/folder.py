@@ -62,12 +62,15 @@ def write_design_folder(out_dir, document, rows, title, linear=None):
 
 
 def write_matlab(path, linear, files):
-    """``K``, ``A``, ``B``, ``C``, ``A_cl = A - B K C`` and ``poles`` as a MATLAB file
-    (``load controller.mat``), confirmed by reading it back."""
+    """``K``, ``A``, ``B``, ``C``, ``A_cl = A - B K C``, ``poles`` and the sample time ``Ts`` as
+    MATLAB's ``ss`` takes it (0: continuous time, -1: discrete with the sample time not given)
+    as a MATLAB file (``load controller.mat``), confirmed by reading it back."""
     from scipy.io import loadmat, savemat
 
+    period = linear.get("sample_time", 0.0)
     arrays = {"K": linear["K"], "A": linear["A"], "B": linear["B"], "C": linear["C"],
-              "A_cl": linear["closed_loop"], "poles": linear["poles"].reshape(-1, 1)}
+              "A_cl": linear["closed_loop"], "poles": linear["poles"].reshape(-1, 1),
+              "Ts": np.array(-1.0 if period is None else period)}
 
     def verify(tmp):
         read = loadmat(tmp)

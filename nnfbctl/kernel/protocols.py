@@ -75,7 +75,9 @@ class Plant(ABC):
     An open-loop system (a population model, a neural net) has no tracked coordinate:
     ``position_output`` is ``None``, ``n_joints`` is 0, and no reference is built for it. A
     discrete-time plant sets ``discrete_time``: ``dynamics`` then returns the next state
-    ``x_{k+1}`` instead of the rate, and the plant is iterated with ``sim.integrator=map``."""
+    ``x_{k+1}`` instead of the rate, and the plant is iterated with ``sim.integrator=map``; its
+    log's ``t`` counts the iterations (unit ``step``), each standing for ``sample_time`` seconds
+    where the plant is a sampled system."""
 
     outputs: ClassVar[tuple[str, ...]] = ("q", "qdot")
     input_name: ClassVar[str] = "tau"
@@ -84,6 +86,10 @@ class Plant(ABC):
     drawing_outputs: ClassVar[tuple[str, ...]] = ()  # further outputs :meth:`drawing` reads
     capabilities: ClassVar[frozenset[str]] = frozenset()
     discrete_time: ClassVar[bool] = False
+    # the seconds one iteration of a discrete-time plant stands for where it is a sampled
+    # system (python-control's ``dt``); ``None`` for a continuous-time plant and for a map whose
+    # iterations are not of a sampled system (a discrete-time network, a population model)
+    sample_time: ClassVar[float | None] = None
     # inputs of the model a run may set unlike the model a controller was designed for
     exogenous: ClassVar[tuple[str, ...]] = ()
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from nnfbctl.kernel.errors import ConfigError, numeric_array, show
 from nnfbctl.kernel.linalg import mv
-from nnfbctl.kernel.pytree import component
+from nnfbctl.kernel.pytree import component, static
 from nnfbctl.kernel.registry import factory
 from nnfbctl.plants.input_affine import InputAffinePlant
 from nnfbctl.plants.state_space import require_above, state_vector
@@ -42,12 +42,16 @@ class LinearPlant(InputAffinePlant):
     u_max: jnp.ndarray  # inf: unbounded
     x0: jnp.ndarray
     world: World
+    sample_time: float | None = static(None)  # of a discrete-time plant: seconds per step
 
     outputs = ("x", "y")
 
     @factory("plant")
     @classmethod
-    def create(cls, A, B, C=None, D=None, x0=1.0, u_max=None, discrete: bool = False):
+    def create(cls, A, B, C=None, D=None, x0=1.0, u_max=None, discrete: bool = False,
+               sample_time=None):
+        """``sample_time``: the seconds one step of the map stands for (``discrete``: the
+        sampled system ``A``, ``B`` discretize; ``None``: not given)."""
         A = matrix("A", A)
         n = A.shape[0]
         if A.shape != (n, n):
@@ -61,9 +65,15 @@ class LinearPlant(InputAffinePlant):
         else:
             require_above("u_max", u_max, 0)
             bound = state_vector("u_max", u_max, m)
+        if sample_time is not None:
+            if not discrete:
+                raise ConfigError("sample_time", "only a discrete-time plant has a sample time "
+                                  "(plant.discrete=true)")
+            require_above("sample_time", sample_time, 0)
+            sample_time = float(sample_time)
         kind = DiscreteLinearPlant if discrete else cls
         return kind(jnp.asarray(A), jnp.asarray(B), jnp.asarray(C), jnp.asarray(D),
-                    bound, state_vector("x0", x0, n), World.ideal(m))
+                    bound, state_vector("x0", x0, n), World.ideal(m), sample_time)
 
     def output_parts(self, x):
         return {"x": x, "y": mv(self.C, x)}

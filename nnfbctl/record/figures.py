@@ -62,6 +62,13 @@ def input_name(frame):
     return name, "τ" if name == "tau" else name
 
 
+def time_label(frame):
+    """``t [s]``, or ``k [step]`` for a discrete-time plant's steps (a folder written before
+    units were recorded: seconds)."""
+    unit = frame.attrs.get("units", {}).get("t", "s")
+    return "k [step]" if unit == "step" else f"t [{unit}]"
+
+
 def unit_of(frame, column):
     """The unit of ``column`` as the run recorded it (:mod:`nnfbctl.record.units`); arbitrary
     for a run written before units were recorded."""
@@ -180,7 +187,7 @@ def run_figure(frame):
         ax.grid(True, alpha=0.3)
         if ax.get_lines():
             _legend(ax)
-    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlabel(time_label(frame))
     fig.suptitle(run_title(frame), fontsize=9)
     return fig
 
@@ -262,7 +269,7 @@ def overlay_figure(frames, title=None):
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
+        ax.set_xlabel(time_label(frames[0]))
     handles = {}
     for ax in axes.flat:
         for line in ax.get_lines():

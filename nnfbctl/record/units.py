@@ -1,12 +1,15 @@
 """The unit of every logged column, from what the plant declares (``Plant.units``): its outputs
 and input as declared, the reference and the tracking error ``e`` in the unit of the tracked
 output, the filtered error ``r = edot + Lam e`` in that unit per second, the actuator's command
-and output in the input's unit, time in s. A controller's own signals and the diagnostics
-(weight norms, estimates, Lyapunov functions) are in arbitrary units."""
+and output in the input's unit, time in s (for a discrete-time plant ``t`` counts its steps:
+unit ``step``, each ``Plant.sample_time`` seconds where it is a sampled system). A controller's
+own signals and the diagnostics (weight norms, estimates, Lyapunov functions) are in arbitrary
+units."""
 
 from nnfbctl.kernel.protocols import ARBITRARY
 
 TIME_UNIT = "s"
+STEP_UNIT = "step"
 
 
 def per_second(unit):
@@ -35,7 +38,7 @@ def column_units(plant, traj):
     """``{column: unit}`` for the columns of ``traj.columns()`` (a vector signal's ``name_i``
     columns share its unit)."""
     units = signal_units(plant, traj.roles)
-    columns = {"t": TIME_UNIT}
+    columns = {"t": STEP_UNIT if plant.discrete_time else TIME_UNIT}
     for name, value in traj.signals.items():
         names = [name] if value.ndim == 1 else [f"{name}_{i + 1}" for i in range(value.shape[1])]
         columns.update(dict.fromkeys(names, units[name]))
