@@ -83,6 +83,26 @@ def test_an_actuator_passes_the_capabilities_on_but_the_contact_surface():
     assert behind.plant.without_actuator is behind.plant.plant
 
 
+def test_an_actuated_plant_answers_every_declaration_of_the_protocol_as_its_plant():
+    """Each class-level declaration of ``Plant`` (outputs, names, time, capabilities, ...)
+    read through an actuator is the plant's own: a discrete-time plant behind a saturation
+    keeps its ``discrete_time`` and ``sample_time``."""
+    from typing import ClassVar, get_origin, get_type_hints
+
+    from nnfbctl.kernel.protocols import Plant
+
+    declared = [name for name, hint in get_type_hints(Plant, include_extras=True).items()
+                if get_origin(hint) is ClassVar]
+    assert {"discrete_time", "sample_time", "outputs", "capabilities"} <= set(declared)
+    for overrides in (["plant=linear_discrete", "sim=map", "controller=none"],
+                      ["plant=twolink", "controller=pd"]):
+        actuated = build(compose([*overrides, "actuator=saturation"])).plant
+        plant = actuated.without_actuator
+        for name in declared:
+            assert getattr(actuated, name) == getattr(plant, name), (overrides, name)
+    assert actuated.sample_time is None and plant.discrete_time is False
+
+
 PROBED = {"plant", "controller", "reference", "actuator", "model", "meas", "designed", "world"}
 
 

@@ -66,6 +66,7 @@ class ActuatedPlant(Plant):
     position_output = property(lambda self: self.plant.position_output)
     drawing_outputs = property(lambda self: self.plant.drawing_outputs)
     discrete_time = property(lambda self: self.plant.discrete_time)
+    sample_time = property(lambda self: self.plant.sample_time)
     n_joints = property(lambda self: self.plant.n_joints)
     n_inputs = property(lambda self: self.plant.n_inputs)
     payload_parameter = property(lambda self: self.plant.payload_parameter)
