@@ -19,7 +19,8 @@ import threading
 
 LIGHT_COMMANDS = ("list", "ls", "show", "--help", "-h", "help")  # no JAX: they read and print
 COMMAND_MODULES = {"run": ("nnfbctl.commands.app",), "design": ("nnfbctl.design.app",),
-                   "tune": ("nnfbctl.commands.tune", "nnfbctl.config.compose")}
+                   "tune": ("nnfbctl.commands.tune", "nnfbctl.config.compose"),
+                   "analyze": ("nnfbctl.commands.analyze", "nnfbctl.config.compose")}
 
 
 def interrupted():

@@ -266,3 +266,19 @@ def test_a_sweep_over_a_reference_is_one_batch_equal_to_single_runs(references):
         for name in ("q", "qd", "e"):
             np.testing.assert_allclose(member[name], alone[name], rtol=1e-10, atol=1e-12)
     assert not np.allclose(batch[0]["qd"], batch[2]["qd"])  # the members differ
+
+
+def test_a_set_point_steps_at_its_step_time():
+    """``reference=setpoint reference.step_time=1``: PD holds the arm at ``initial`` (zero
+    error from rest at 0) until the step, then the error jumps to the step's size and decays;
+    a negative step time is refused."""
+    setup = build(compose(["controller=pd", "reference=setpoint", "reference.step_time=1",
+                           "reference.value=[0.3,-0.2]", "plant.g=0", "sim.t_final=4",
+                           "record.every=1"]))
+    traj = simulate(setup.plant, setup.controller, setup.reference, t_final=4.0, every=1)
+    before, after = traj.t < 1.0, np.argmax(traj.t >= 1.0)
+    assert np.abs(traj["e"][before]).max() == 0.0
+    np.testing.assert_allclose(traj["e"][after], [0.3, -0.2], atol=1e-12)
+    assert np.abs(traj["e"][-1]).max() < 0.05 * 0.3
+    with pytest.raises(ConfigError, match=r"^step_time: must be >= 0, got -1"):
+        SetPoint.create(step_time=-1.0)

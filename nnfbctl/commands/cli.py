@@ -12,6 +12,9 @@
     nnfb list [GROUP] [-v]      options of each config group (-v: whole descriptions)
     nnfb summary [SWEEP]        a sweep's members and metrics (--sort, --plot METRIC --x KEY)
     nnfb tune [OVERRIDES] --params gains.Kv,gains.Lam   gradient-based gain tuning
+    nnfb analyze [OVERRIDES] [--at X]  poles, zeros, margins, step, Bode and Nyquist of a
+                                plant linearized about an equilibrium (--design FOLDER: of a
+                                design's loop), through python-control
     nnfb reproduce [RUN]        run a folder's saved config again and compare (exit 1 if not
                                 identical)
     nnfb -sc install=bash       shell completion (eval "$(nnfb -sc install=bash)")
@@ -26,7 +29,7 @@ import warnings
 from pathlib import Path
 
 SUBCOMMANDS = ("run", "design", "view", "ls", "show", "plot", "list", "summary", "tune", "animate",
-               "reproduce")
+               "reproduce", "analyze")
 GROUPS = ("plant", "world", "actuator", "controller", "reference", "gains", "sim", "record",
           "experiment", "method")
 
@@ -440,6 +443,13 @@ def cmd_tune(argv):
     return errors_cli.run_and_report(lambda: tune_main(argv))
 
 
+def cmd_analyze(argv):
+    from nnfbctl.commands import errors_cli
+    from nnfbctl.commands.analyze import main as analyze_main
+
+    return errors_cli.run_and_report(lambda: analyze_main(argv))
+
+
 def cmd_reproduce(argv):
     from nnfbctl.commands import errors_cli
     from nnfbctl.commands.reproduce import main as reproduce_main
@@ -473,10 +483,10 @@ def dispatch(argv=None):
                 "list": cmd_list,
                 "plot": cmd_plot, "animate": cmd_animate,
                 "view": cmd_view, "summary": cmd_summary,
-                "tune": cmd_tune, "reproduce": cmd_reproduce}
+                "tune": cmd_tune, "reproduce": cmd_reproduce, "analyze": cmd_analyze}
     if command not in commands:
         return _fail(f"unknown command {command!r}; commands: {', '.join(SUBCOMMANDS)}")
-    if command in ("run", "design", "tune", "reproduce"):  # they report their own errors
+    if command in ("run", "design", "tune", "reproduce", "analyze"):  # they report their errors
         return commands[command](rest)
     from nnfbctl.kernel.errors import ConfigError
 

@@ -1,7 +1,10 @@
-"""Constant set-point ``qd(t) = q_set`` (CATALOG 2): no excitation, for the no-PE experiments."""
+"""Constant set-point ``qd(t) = q_set`` (CATALOG 2): no excitation, for the no-PE experiments;
+with ``step_time`` a step from ``initial`` to ``q_set`` at that time (a step response: ``qd``
+jumps, its derivatives are zero)."""
 
 import jax.numpy as jnp
 
+from nnfbctl.kernel.errors import require_nonnegative
 from nnfbctl.kernel.protocols import Reference
 from nnfbctl.kernel.pytree import component
 from nnfbctl.kernel.registry import factory
@@ -12,11 +15,17 @@ from nnfbctl.references.sinusoid import joint_array
 @component
 class SetPoint(Reference):
     value: jnp.ndarray
+    initial: jnp.ndarray  # qd before the step
+    step_time: float
 
     @factory("reference")
     @classmethod
-    def create(cls, value=0.0, n_joints=2):
-        return cls(joint_array("value", value, n_joints))
+    def create(cls, value=0.0, n_joints=2, step_time: float = 0.0, initial=0.0):
+        """``value`` (per joint) from ``step_time`` on, ``initial`` before it."""
+        require_nonnegative("step_time", step_time)
+        return cls(joint_array("value", value, n_joints), joint_array("initial", initial,
+                                                                       n_joints),
+                   float(step_time))
 
     @property
     def n_joints(self):
@@ -24,4 +33,5 @@ class SetPoint(Reference):
 
     def __call__(self, t):
         zero = jnp.zeros_like(self.value)
-        return ReferenceSample(self.value, zero, zero)
+        return ReferenceSample(jnp.where(t < self.step_time, self.initial, self.value), zero,
+                               zero)

@@ -1,0 +1,3 @@
+- method=howard
+- plant=linear_discrete
+- method.K0=[[2,2]]

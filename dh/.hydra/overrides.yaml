@@ -1,0 +1,2 @@
+- method=opfb_hinf
+- plant=f16
