@@ -225,7 +225,7 @@ def test_bash_completion_completes_run_overrides(tmp_path):
     assert "plant=twolink" in out.stdout, out.stderr
     first = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb "})
     assert first.stdout.split() == ["run", "design", "view", "ls", "show", "plot", "list",
-                                    "summary", "tune", "animate", "reproduce"]
+                                    "summary", "tune", "animate", "reproduce", "analyze"]
     design = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb design method="})
     assert "method=kleinman" in design.stdout.split(), design.stderr
 

@@ -72,7 +72,7 @@ def test_the_designed_gain_and_closed_loop_poles_are_python_controls(tmp_path, o
     matlab = loadmat(folder / "controller.mat")
     np.testing.assert_array_equal(matlab["K"], K)
     np.testing.assert_array_equal(matlab["A_cl"], A - B @ K)
-    assert float(matlab["Ts"]) == (0.1 if discrete else 0.0)
+    assert matlab["Ts"].item() == (0.1 if discrete else 0.0)
     printed = re.search(r"gain K = \[([^]]*)\]  \(u = -K x\)", result.stdout).group(1)
     np.testing.assert_allclose([float(v) for v in printed.split(", ")], K[0], rtol=1e-5)
     when = "discrete time, T = 0.1 s" if discrete else "continuous time"
