@@ -40,7 +40,9 @@ def test_parquet_has_columns_samples_and_config(single_run):
     qd, q = table.column("qd_1").to_numpy(), table.column("q_1").to_numpy()
     np.testing.assert_allclose(e, qd - q, atol=1e-12)
     meta = table.schema.metadata
-    assert b"twolink" in meta[b"nnfb.config"] and b"t_final: 2" in meta[b"nnfb.config"]
+    config = json.loads(meta[b"nnfb.config"])
+    assert config["plant"]["_target_"].endswith("TwoLinkArm.create")
+    assert config["sim"]["t_final"] == 2
     assert json.loads(meta[b"nnfb.versions"])["jax"]
 
 

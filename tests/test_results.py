@@ -8,7 +8,6 @@ import matplotlib
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-import yaml
 from conftest import nnfb
 
 import nnfbctl
@@ -39,9 +38,79 @@ def test_load_run_round_trips_the_run_folder(folders):
     for name in frame.columns:
         np.testing.assert_array_equal(frame[name], table.column(name).to_numpy())
     assert frame.attrs["metrics"] == json.loads((run / "metrics.json").read_text())
-    config = yaml.safe_load(table.schema.metadata[b"nnfb.config"])
+    config = json.loads(table.schema.metadata[b"nnfb.config"])
     assert frame.attrs["config"] == config and config["sim"]["t_final"] == 1
     assert frame.attrs["status"] == "ok" and frame.attrs["overrides"] == ["sim.t_final=1"]
+
+
+def test_the_parquet_metadata_holds_the_config_as_json(folders):
+    _, run, _ = folders
+    meta = pq.read_schema(run / "timeseries.parquet").metadata
+    assert json.loads(meta[b"nnfb.config"]) == nnfbctl.load_run(run).attrs["config"]
+    assert all(json.loads(meta[key]) is not None for key in (b"nnfb.versions", b"nnfb.roles",
+                                                             b"nnfb.units"))
+
+
+def test_a_member_without_series_loads_with_its_metrics_and_config(folders):
+    """A refused member kept ``metrics.json`` only: its frame is empty and says so; the
+    commands that draw series refuse it."""
+    from nnfbctl.kernel.errors import ConfigError
+
+    _, _, sweep = folders
+    refused = next(sweep / str(m) for m in range(4)
+                   if not (sweep / str(m) / "timeseries.parquet").exists())
+    frame = nnfbctl.load_run(refused)
+    assert frame.empty and frame.index.name == "t" and frame.attrs["series"] is False
+    assert frame.attrs["status"] == "failed" and "gains.Kv" in frame.attrs["metrics"]["error"]
+    assert frame.attrs["config"]["gains"]["Kv"] == -1
+    assert "gains.Kv=-1" in frame.attrs["overrides"]
+    with pytest.raises(ConfigError, match="has no timeseries.parquet"):
+        nnfbctl.load_run(refused, require_series=True)
+    assert nnfbctl.load_run(folders[1]).attrs["series"] is True
+
+
+def test_a_sweeps_series_as_one_long_table(folders):
+    _, _, sweep = folders
+    summary = nnfbctl.load_sweep(sweep)
+    long = nnfbctl.load_sweep(sweep, series=True)
+    assert list(long.columns[:4]) == ["member", *summary.attrs["swept"], "t"]
+    kept = sorted(set(long["member"]))
+    assert kept == [m for m in summary.index if summary.loc[m, "status"] == "ok"]
+    assert long.attrs["without_series"] == [m for m in summary.index if m not in kept]
+    for member in kept:
+        rows = long[long["member"] == member]
+        run = nnfbctl.load_run(summary.loc[member, "folder"])
+        np.testing.assert_array_equal(rows["t"], run.index)
+        np.testing.assert_array_equal(rows["e_1"], run["e_1"])
+        assert (rows["gains.Kv"] == summary.loc[member, "gains.Kv"]).all()
+
+
+def test_the_summary_has_a_member_column_and_typed_list_overrides(tmp_path):
+    result = nnfb("run", "-m", "plant.q0=[0.1,0.2],[0.3,0.1]", "sim.t_final=0.2",
+                  "record.final_window=0.1", "record.sinks=[metrics]",
+                  "hydra.sweep.dir=multirun/q", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    schema = pq.read_schema(tmp_path / "multirun" / "q" / "summary.parquet")
+    assert str(schema.field("member").type) == "int64"
+    assert str(schema.field("plant.q0").type) == "list<element: double>"
+    summary = nnfbctl.load_sweep(tmp_path / "multirun" / "q")
+    assert list(summary.index) == [0, 1] and list(summary.loc[1, "plant.q0"]) == [0.3, 0.1]
+    assert nnfbctl.load_sweep(tmp_path / "multirun" / "q", series=True).attrs[
+        "without_series"] == [0, 1]
+
+
+def test_the_notebook_example_runs_on_a_sweep(folders, capsys):
+    """``docs/examples/notebook.py`` (the Python API in a page) on the fixture's sweep."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "docs" / "examples" / "notebook.py"
+    spec = importlib.util.spec_from_file_location("notebook", path)
+    notebook = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(notebook)
+    summary, run, series = notebook.main(folders[2])
+    assert run.attrs["folder"] == summary.loc[summary["rms_e_final"].idxmin(), "folder"]
+    assert "best member" in capsys.readouterr().out and len(series) > 0
 
 
 def test_import_nnfbctl_does_not_import_pandas_or_matplotlib():

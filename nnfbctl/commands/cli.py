@@ -329,14 +329,15 @@ def cmd_plot(argv):
         if len(args.runs) <= 1 and not args.sweep:
             run = resolve_run(args.runs[0] if args.runs else None, needs="timeseries.parquet")
             out = figures.check_output(args.output or Path(run) / "figure.png")
-            print(f"figure: {figures.save(figures.run_figure(load_run(run)), out)}")
+            frame = load_run(run, require_series=True)
+            print(f"figure: {figures.save(figures.run_figure(frame), out)}")
             return 0
         runs, sweep = _runs_to_overlay(args)
         if len(runs) > figures.OVERLAY_LIMIT:
             raise ConfigError("RUN", f"{len(runs)} runs are too many to overlay (at most "
                               f"{figures.OVERLAY_LIMIT}); choose some with --members")
         out = figures.check_output(args.output or (sweep or Path(".")) / "overlay.png")
-        frames = [load_run(run) for run in runs]
+        frames = [load_run(run, require_series=True) for run in runs]
         title = f"sweep {sweep}: {len(runs)} members" if sweep else None
         print(f"figure: {figures.save(figures.overlay_figure(frames, title), out)}")
     except ConfigError as err:
@@ -366,7 +367,8 @@ def cmd_animate(argv):
             raise ConfigError("--speed", f"must be > 0, got {args.speed}")
         run = resolve_run(args.run, needs="timeseries.parquet")
         out = figures.check_animation_output(args.output or run / "animation.gif")
-        out, frames = figures.animate(load_run(run), out, fps=args.fps, speed=args.speed)
+        out, frames = figures.animate(load_run(run, require_series=True), out, fps=args.fps,
+                                      speed=args.speed)
     except ConfigError as err:
         return _fail(str(err).removeprefix("RUN: "))
     print(f"animation: {out} ({frames} frames)")

@@ -13,6 +13,7 @@ and ``nnfb plot``.
 pandas is imported inside the functions, so that ``import nnfbctl`` does not pay for it.
 """
 
+import json
 import math
 from pathlib import Path
 
@@ -27,6 +28,14 @@ def _yaml_load(text):
     import yaml
 
     return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
+def _config_text(text):
+    """The config of a run's metadata: JSON (YAML in folders written before)."""
+    try:
+        return json.loads(text)
+    except ValueError:
+        return _yaml_load(text)
 
 
 def _hydra_config(run):
@@ -45,19 +54,25 @@ def _hydra_config(run):
         raise UnreadableFile(path, str(ex).strip().splitlines()[0]) from None
 
 
-def load_run(run):
+def load_run(run, require_series=False):
     """The time series of a run folder as a DataFrame indexed by ``t`` (the columns of
     ``timeseries.parquet``). ``attrs``: ``config`` (the resolved config as a dict), ``metrics``
     (``metrics.json``), ``status``, ``overrides`` (as given on the command line), ``versions``,
     ``roles`` (each signal's role: output, reference, tracking, input, controller, diagnostic),
     ``units`` (each column's unit, ``{}`` for a run written before units were recorded),
-    ``folder``."""
+    ``folder``, and ``series``: ``False`` for a folder without ``timeseries.parquet`` (a sweep
+    member that kept ``record.sinks=[metrics]``, or one that failed), whose frame is empty and
+    whose ``attrs`` hold its metrics, config and overrides; with ``require_series`` such a
+    folder is refused."""
     from nnfbctl.record.read import UnreadableFile, json_field, read_parquet
 
     run = Path(run)
     path = run / TIMESERIES
     if not path.exists():
-        raise ConfigError("RUN", f"{run} has no {TIMESERIES} (was 'parquet' in record.sinks?)")
+        if require_series or not (run / "metrics.json").exists():
+            raise ConfigError("RUN", f"{run} has no {TIMESERIES} (was 'parquet' in "
+                              "record.sinks?)")
+        return metrics_only(run)
     table = read_parquet(path)
     if "t" not in table.column_names:
         raise UnreadableFile(path, "no column t")
@@ -66,7 +81,7 @@ def load_run(run):
     metrics = _read_json(run / "metrics.json")
     try:
         config = meta.get(b"nnfb.config")
-        config = _yaml_load(config.decode()) if config else _hydra_config(run)
+        config = _config_text(config.decode()) if config else _hydra_config(run)
         status = metrics.get("status") or meta.get(b"nnfb.status", b"").decode() or None
     except (ValueError, UnicodeDecodeError) as ex:  # yaml's errors are ValueErrors too
         raise UnreadableFile(path, f"its metadata cannot be read ({type(ex).__name__})") from None
@@ -79,16 +94,61 @@ def load_run(run):
         roles=json_field(path, meta.get(b"nnfb.roles"), {}),
         units=json_field(path, meta.get(b"nnfb.units"), {}),
         folder=str(run),
+        series=True,
     )
     return frame
 
 
-def load_sweep(sweep):
+def metrics_only(run):
+    """The frame of a folder that kept no time series: empty, its ``attrs`` as
+    :func:`load_run` gives them (no versions, roles or units: those come with the series)."""
+    import pandas as pd
+
+    metrics = _read_json(run / "metrics.json")
+    frame = pd.DataFrame(index=pd.Index([], name="t", dtype=float))
+    frame.attrs.update(config=_hydra_config(run), metrics=metrics,
+                       status=metrics.get("status"), overrides=read_override_list(run),
+                       versions={}, roles={}, units={}, folder=str(run), series=False)
+    return frame
+
+
+def load_sweep(sweep, series=False):
     """A sweep's ``summary.parquet`` (rebuilt in memory from the member folders if it is
     missing) as a DataFrame, one row per member, indexed by the member's number: its overrides
     as typed columns, its metrics, ``status``, ``error`` (failed members) and ``folder`` (the
     member's folder under ``sweep`` as given). ``attrs``: ``sweep``, ``overrides`` (the
-    overridden keys) and ``swept`` (those whose value differs between members)."""
+    overridden keys) and ``swept`` (those whose value differs between members).
+
+    With ``series=True``: the members' time series as one long table, a row per member and
+    sample: ``member``, the swept keys (typed, as in the summary), ``t`` and the series'
+    columns (a column a member does not log is missing there); ``attrs`` as above, with
+    ``without_series``, the members that kept none."""
+    frame = _load_summary(sweep)
+    return _long_series(frame) if series else frame
+
+
+def _long_series(summary):
+    import pandas as pd
+
+    parts, without = [], []
+    for member, row in summary.iterrows():
+        run = load_run(row["folder"]) if "folder" in row else None
+        if run is None or not run.attrs["series"]:
+            without.append(int(member))
+            continue
+        part = run.reset_index()
+        keys = {key: row[key] for key in summary.attrs["swept"]}
+        part.insert(0, "member", int(member))
+        for position, (key, value) in enumerate(keys.items(), start=1):
+            part.insert(position, key, [value] * len(part))
+        parts.append(part)
+    long = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
+        columns=["member", *summary.attrs["swept"], "t"])
+    long.attrs.update(summary.attrs, without_series=without)
+    return long
+
+
+def _load_summary(sweep):
     from nnfbctl.commands.sweep.summary import SUMMARY, collect, members, to_table
     from nnfbctl.record.read import read_parquet
 
@@ -96,6 +156,8 @@ def load_sweep(sweep):
     path = sweep / SUMMARY
     frame = (read_parquet(path) if path.exists() else to_table(collect(members(sweep))))
     frame = frame.to_pandas()
+    if "member" in frame and frame["member"].notna().all():
+        frame = frame.set_index(frame.pop("member").astype(int))
     frame.index.name = "member"
     overrides = []
     if "folder" in frame:

@@ -27,14 +27,19 @@ def write_table(path, table, files=None):
 
 
 def write_timeseries(path, traj, config_yaml, versions, units, files=None):
-    """``units``: ``{column: unit}`` of every column."""
+    """``units``: ``{column: unit}`` of every column. The schema metadata holds JSON: the
+    resolved config (``nnfb.config``, given as the YAML text of the run's config), the versions,
+    the status, each signal's role and each column's unit."""
     columns = traj.columns()
     schema = pa.schema([pa.field(name, pa.from_numpy_dtype(value.dtype),
                                  metadata={"unit": units[name]})
                         for name, value in columns.items()])
     table = pa.table(columns, schema=schema)
+    import yaml
+
+    config = yaml.load(config_yaml, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     metadata = {
-        b"nnfb.config": config_yaml.encode(),
+        b"nnfb.config": json.dumps(config, ensure_ascii=False).encode(),  # JSON as the others
         b"nnfb.versions": json.dumps(versions).encode(),
         b"nnfb.status": traj.status.encode(),
         b"nnfb.roles": json.dumps(traj.roles).encode(),

@@ -145,12 +145,13 @@ def collect(folders):
     ``error``)."""
     rows = []
     for member in folders:
+        number = int(member.name) if member.name.isdigit() else None
         try:
-            row = dict(read_overrides(member))
+            row = {"member": number, **read_overrides(member)}
             metrics = (read_json_object(member / "metrics.json")
                        if (member / "metrics.json").exists() else series_status(member))
         except UnreadableFile as ex:
-            row, metrics = {}, {"status": "unreadable", "error": str(ex)}
+            row, metrics = {"member": number}, {"status": "unreadable", "error": str(ex)}
         metrics.pop("choices", None)
         flat = {}
         _flatten("", metrics, flat)
@@ -183,6 +184,34 @@ def _floats(values):
         return None
 
 
+def _numeric_lists(values):
+    """``values`` as a list column (a swept ``plant.q0=[0.1,0.2]``, a matrix of gains: lists of
+    numbers, nested alike) of floats, or ``None`` where they are not that."""
+    import pyarrow as pa
+
+    present = [v for v in values if v is not None]
+    if not present or not all(isinstance(v, list) for v in present):
+        return None
+    try:
+        column = pa.array([None if v is None else v for v in values])
+    except (pa.ArrowInvalid, pa.ArrowTypeError, OverflowError):
+        return None
+    kind = column.type
+    while pa.types.is_list(kind):
+        kind = kind.value_type
+    if not (pa.types.is_integer(kind) or pa.types.is_floating(kind)):
+        return None
+    target = column.type
+    nested = []
+    while pa.types.is_list(target):
+        nested.append(target)
+        target = target.value_type
+    float_type = pa.float64()
+    for _ in nested:
+        float_type = pa.list_(float_type)
+    return column.cast(float_type)
+
+
 def to_table(rows):
     import pyarrow as pa
 
@@ -190,11 +219,18 @@ def to_table(rows):
     columns = {}
     for name in names:
         values = [row.get(name) for row in rows]
+        if name == "member" and all(isinstance(v, int) for v in values):
+            columns[name] = pa.array(values, type=pa.int64())
+            continue
         kind = _column_type(values)
         if kind == pa.float64():
             floats = _floats(values)
             values, kind = (values, None) if floats is None else (floats, kind)
         if kind is None:
+            listed = _numeric_lists(values)
+            if listed is not None:
+                columns[name] = listed
+                continue
             values, kind = [None if v is None else json.dumps(v) for v in values], pa.string()
         columns[name] = pa.array(values, type=kind)
     return pa.table(columns)
