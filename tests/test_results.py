@@ -220,7 +220,9 @@ def test_a_discrete_time_run_counts_steps_of_its_sample_time(tmp_path):
     run = nnfbctl.load_run(tmp_path / "run")
     assert run.attrs["units"]["t"] == "step" and run.index[1] - run.index[0] == 1
     assert run.attrs["config"]["plant"]["sample_time"] == 0.1
-    assert figures.run_figure(run).axes[-1].get_xlabel() == "k [step]"
+    fig = figures.run_figure(run)
+    assert [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()][:1] == ["k [step]"]
+    matplotlib.pyplot.close(fig)
 
 
 def test_only_a_discrete_time_plant_has_a_sample_time():
@@ -410,3 +412,97 @@ def test_gallery_writes_a_claim_figure_and_lists_every_figure_in_the_readme(tmp_
     assert committed == set(gallery.FIGURES)
     for name in gallery.FIGURES:
         assert f"docs/figures/{name}.png" in readme, name
+
+
+@pytest.mark.parametrize("overrides, labels", [
+    (["plant=flexlink", "controller=pd"], ["mode [m]", "tip_deflection [m]",
+                                           "deflection_energy [J]"]),
+    (["plant=rled", "controller=nn_backstepping"], ["i [A]"]),
+    (["plant=flexjoint", "controller=pd"], ["motor_angle [rad]"]),
+])
+def test_the_run_figure_draws_the_plants_other_outputs(tmp_path, overrides, labels):
+    result = nnfb("run", *overrides, "sim.t_final=0.3", "record.final_window=0.1",
+                  "hydra.run.dir=r", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    fig = figures.run_figure(nnfbctl.load_run(tmp_path / "r"))
+    shown = [ax.get_ylabel() for ax in fig.axes]
+    assert set(labels) <= set(shown), shown
+    assert not any(label.startswith(("qdot", "motor_velocity", "mode_rate")) for label in shown)
+    matplotlib.pyplot.close(fig)
+
+
+def test_an_open_loop_run_has_its_phase_portrait_and_plain_axes(tmp_path):
+    result = nnfb("run", "plant=volterra", "controller=none", "sim.t_final=5",
+                  "hydra.run.dir=v", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    fig = figures.run_figure(nnfbctl.load_run(tmp_path / "v"))
+    portrait = fig.axes[-1]
+    assert portrait.get_title() == "phase portrait" and portrait.get_xlabel() == "x_1 [a.u.]"
+    assert fig.axes[0].get_title() == "outputs (open loop)"
+    fig.canvas.draw()
+    conserved = next(ax for ax in fig.axes if ax.get_ylabel().startswith("lyapunov"))
+    assert conserved.get_yscale() == "linear"  # a near-constant first integral, read plainly
+    assert conserved.yaxis.get_major_formatter().get_offset() == ""
+    matplotlib.pyplot.close(fig)
+
+
+def test_a_regulation_run_is_labelled_so_and_its_value_has_its_own_axis(tmp_path):
+    design = nnfb("design", "method=kleinman", "plant.A=[[0,1],[2,-1]]", "method.K0=[[4,4]]",
+                  "hydra.run.dir=d", cwd=tmp_path)
+    assert design.returncode == 0, design.stderr
+    run = nnfb("run", "plant=linear", "plant.A=[[0,1],[2,-1]]", "controller=designed",
+               "controller.design=d", "sim.t_final=2", "record.final_window=1",
+               "hydra.run.dir=r", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    fig = figures.run_figure(nnfbctl.load_run(tmp_path / "r"))
+    assert fig.axes[0].get_title() == "outputs (regulated to 0: e = −x)"
+    shown = [ax.get_ylabel() for ax in fig.axes]
+    assert "value" in shown and "weights, estimates" not in shown
+    matplotlib.pyplot.close(fig)
+
+
+def test_overlays_refuse_runs_that_do_not_fit_and_colour_a_numeric_sweep(tmp_path):
+    sweep = nnfb("run", "-m", "gains.Kv=5,10,20,40", "sim.t_final=0.3",
+                 "record.final_window=0.1", "hydra.sweep.dir=multirun/k", cwd=tmp_path)
+    assert sweep.returncode == 0, sweep.stderr
+    other = nnfb("run", "plant=volterra", "controller=none", "sim.t_final=0.3",
+                 "record.final_window=0.1", "hydra.run.dir=v", cwd=tmp_path)
+    assert other.returncode == 0, other.stderr
+    refused = nnfb("plot", "multirun/k/0", "v", cwd=tmp_path)
+    assert refused.returncode == 2 and refused.stderr.count("\n") == 1
+    assert "nnfb: error: v cannot be overlaid on multirun/k/0" in refused.stderr
+    frames = [nnfbctl.load_run(tmp_path / "multirun" / "k" / str(m)) for m in range(4)]
+    fig = figures.overlay_figure(frames, "sweep k")
+    bar = next(ax for ax in fig.axes if ax.get_ylabel() == "gains.Kv")
+    colours = [line.get_color() for line in fig.axes[0].get_lines()]
+    viridis = matplotlib.colormaps["viridis"]
+    assert colours[0] == viridis(0.0) and colours[-1] == viridis(1.0) and bar is not None
+    matplotlib.pyplot.close(fig)
+    fig = figures.overlay_figure(frames[:2])  # two runs: told apart by a legend
+    assert fig.legends and not any(ax.get_ylabel() == "gains.Kv" for ax in fig.axes)
+    matplotlib.pyplot.close(fig)
+
+
+def test_long_titles_wrap(folders):
+    frame = nnfbctl.load_run(folders[1])
+    frame.attrs["overrides"] = [f"plant.m{i}=1.0" for i in range(40)]
+    fig = figures.run_figure(frame)
+    lines = fig._suptitle.get_text().split("\n")
+    assert len(lines) > 3 and max(map(len, lines)) <= figures.TITLE_WIDTH
+    matplotlib.pyplot.close(fig)
+
+
+def test_summary_plot_takes_the_only_swept_key_and_names_its_unit(tmp_path):
+    from matplotlib.image import imread
+
+    sweep = nnfb("run", "-m", "gains.Kv=10,20,30", "sim.t_final=0.3", "record.final_window=0.1",
+                 "hydra.sweep.dir=multirun/k", cwd=tmp_path)
+    assert sweep.returncode == 0, sweep.stderr
+    shown = nnfb("summary", "multirun/k", "--plot", "rms_e_final", cwd=tmp_path)
+    assert shown.returncode == 0, shown.stderr
+    assert "plot: multirun/k/rms_e_final_vs_gains.Kv.png" in shown.stdout
+    assert imread(tmp_path / "multirun" / "k" / "rms_e_final_vs_gains.Kv.png").shape[0] > 100
+    from nnfbctl.commands.sweep.report import metric_unit
+
+    frame = nnfbctl.load_sweep(tmp_path / "multirun" / "k")
+    assert metric_unit(frame, "rms_e_final") == "rad" and metric_unit(frame, "rms_tau") == "N·m"

@@ -415,13 +415,15 @@ def cmd_summary(argv):
     parser.add_argument("--metrics", help="comma-separated columns to show (default: status, "
                         "rms_e, rms_e_final and final estimates)")
     parser.add_argument("--plot", metavar="METRIC", help="write a PNG of METRIC against --x")
-    parser.add_argument("--x", metavar="KEY", help="swept key on the horizontal axis")
+    parser.add_argument("--x", metavar="KEY", help="swept key on the horizontal axis "
+                        "(default: the swept key, when one is)")
     parser.add_argument("-o", "--output", help="PNG path (default: in the sweep folder)")
     args = parser.parse_args(argv)
     metrics = [m.strip() for m in args.metrics.split(",")] if args.metrics else None
     try:
         sweep = report.resolve_sweep(args.sweep)
         frame = load_sweep(sweep)
+        args.x = report.default_x(frame, args.x) if args.plot else args.x
         report.check_arguments(frame, sort=args.sort, metrics=metrics, plot=args.plot, x=args.x)
         if args.output and not args.plot:
             raise ConfigError("-o", "is where --plot writes; give --plot METRIC --x KEY too")

@@ -30,7 +30,18 @@ def pyplot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    plt.rcParams["axes.formatter.useoffset"] = False  # a near-constant first integral reads
     return plt
+
+
+TITLE_WIDTH = 110  # characters of a title line before it wraps
+
+
+def wrapped(text):
+    import textwrap
+
+    return "\n".join(textwrap.fill(line, TITLE_WIDTH, break_on_hyphens=False)
+                     for line in text.split("\n"))
 
 
 def joint_columns(frame, prefix):
@@ -75,24 +86,40 @@ def unit_of(frame, column):
     return frame.attrs.get("units", {}).get(column, ARBITRARY)
 
 
+ENERGY_LIKE = ("value", "value_function", "lyapunov")  # scalar functions of the state
+
+
+def is_energy_like(name):
+    return name.startswith(ENERGY_LIKE) or name.endswith("_lyapunov")
+
+
 def signal_groups(frame):
     """``(learning, diagnostics)``: the controller's own signals (weights, estimates, robust
-    terms; not the NN output) and its truth-dependent diagnostics, by their declared roles."""
+    terms; not the NN output) and its truth-dependent diagnostics, by their declared roles. A
+    value or Lyapunov function the controller logs is a diagnostic here: its own axis."""
     roles = frame.attrs.get("roles", {})
     role = lambda column: roles.get(column, roles.get(column.rsplit("_", 1)[0]))
-    learning = [c for c in frame.columns
-                if role(c) == "controller" and not c.startswith("nn_output")]
-    return learning, [c for c in frame.columns if role(c) == "diagnostic"]
+    controller = [c for c in frame.columns
+                  if role(c) == "controller" and not c.startswith("nn_output")]
+    learning = [c for c in controller if not is_energy_like(c)]
+    energies = [c for c in controller if is_energy_like(c)]
+    return learning, energies + [c for c in frame.columns if role(c) == "diagnostic"]
 
 
 def scale_for(ax, values):
-    """A log axis for positive values, symlog when some are zero or negative (a PE level or
-    parameter error that reaches 0), linear when all are 0."""
+    """A log axis for positive values over more than two decades, symlog for values that
+    reach zero or change sign over decades (a PE level or parameter error that reaches 0),
+    linear otherwise (a near-constant first integral: no offset notation)."""
     values = np.asarray(values, float)
     values = values[np.isfinite(values)]
-    if values.size and np.all(values > 0):
-        ax.set_yscale("log")
-    elif values.size and np.max(np.abs(values)) > 0:
+    if not values.size or np.max(np.abs(values)) == 0:
+        return
+    if np.all(values > 0):
+        if values.max() / values.min() > 100:
+            ax.set_yscale("log")
+        return
+    small = np.abs(values[values != 0])
+    if small.size and np.max(np.abs(values)) / np.min(small) > 1e3:
         ax.set_yscale("symlog", linthresh=1e-6 * np.max(np.abs(values)))
 
 
@@ -136,21 +163,49 @@ def tracked_output(frame):
     return "y"
 
 
+RATE_SUFFIXES = ("dot", "_rate", "_velocity")
+
+
+def other_outputs(frame, tracked):
+    """The plant's outputs beside the tracked one and the rates: an arm's motor angles or
+    currents, a flexible link's modes and tip deflection, the contact force."""
+    names = [name for name in signals_with_role(frame, "output") if columns_of(frame, name)]
+    return [name for name in names
+            if name != tracked and not name.endswith(RATE_SUFFIXES)]
+
+
+def phase_plane(frame, outputs):
+    """``(x, y)`` columns of an open-loop run's phase portrait (its first output's first two
+    components), or ``None``."""
+    for name in outputs:
+        cols = columns_of(frame, name)
+        if len(cols) >= 2:
+            return cols[0], cols[1]
+    return None
+
+
 def run_figure(frame):
-    """The figure of one run (a :func:`nnfbctl.commands.results.load_run` frame), not saved: the
-    tracked output against the reference, the error and the input for a tracking run, the
-    outputs and the input of an open-loop one, then the learning signals and diagnostics."""
+    """The figure of one run (a :func:`nnfbctl.commands.results.load_run` frame), not saved:
+    the tracked output against the reference, the error, the input and the plant's other
+    outputs for a tracking run; the outputs and the input of a regulation or open-loop run (an
+    open-loop one with its phase portrait); then the learning signals, the value and Lyapunov
+    functions and the diagnostics, each on its own axis."""
     plt = pyplot()
     t = frame.index.to_numpy()
     u, symbol = input_name(frame)
     learning, diagnostics = signal_groups(frame)
     tracked = tracked_output(frame)
+    regulated = tracked is None and bool(columns_of(frame, "e"))
     outputs = [name for name in signals_with_role(frame, "output") if columns_of(frame, name)]
-    first = 3 if tracked else len(outputs) + 1
-    panels = first + bool(learning) + len(diagnostics)
-    fig, axes = plt.subplots(panels, 1, figsize=(8, 1.9 * panels + 0.8), sharex=True,
-                             layout="constrained", squeeze=False)
-    axes = axes[:, 0]
+    others = other_outputs(frame, tracked) if tracked else []
+    first = 3 + len(others) if tracked else len(outputs) + 1
+    phase = None if tracked or regulated else phase_plane(frame, outputs)
+    timed = first + bool(learning) + len(diagnostics)
+    rows = timed + bool(phase)
+    fig = plt.figure(figsize=(8, 1.9 * timed + 3.2 * bool(phase) + 0.8), layout="constrained")
+    grid = fig.add_gridspec(rows, 1, height_ratios=[1] * timed + [1.7] * bool(phase))
+    axes = [fig.add_subplot(grid[0])]
+    axes += [fig.add_subplot(grid[i], sharex=axes[0]) for i in range(1, timed)]
     if tracked:
         for i, column in enumerate(joint_columns(frame, "qd") or ["qd"]):
             actual = frame[column] - frame[column.replace("qd", "e", 1)]
@@ -161,15 +216,19 @@ def run_figure(frame):
         axes[0].set_ylabel(f"{tracked}, qd [{position}]")
         axes[0].set_title("desired (dashed) and actual positions", fontsize=9)
         axes[1].set_ylabel(f"e = qd − {tracked} [{position}]")
+        output_axes = axes[3:first]
     else:
-        for ax, name in zip(axes, outputs):
-            for column in columns_of(frame, name):
-                ax.plot(t, frame[column], label=column)
-            ax.set_ylabel(f"{name} [{unit_of(frame, columns_of(frame, name)[0])}]")
-        axes[0].set_title("outputs (open loop)", fontsize=9)
+        others, output_axes = outputs, axes[:len(outputs)]
+        axes[0].set_title("outputs (regulated to 0: e = −x)" if regulated
+                          else "outputs (open loop)", fontsize=9)
+    for ax, name in zip(output_axes, others):
+        for column in columns_of(frame, name):
+            ax.plot(t, frame[column], label=column)
+        ax.set_ylabel(f"{name} [{unit_of(frame, columns_of(frame, name)[0])}]")
+    input_axis = axes[2] if tracked else axes[first - 1]
     for i, column in enumerate(columns_of(frame, u)):
-        axes[first - 1].plot(t, frame[column], label=f"{symbol}{i + 1}")
-    axes[first - 1].set_ylabel(f"{symbol} [{unit_of(frame, columns_of(frame, u)[0])}]")
+        input_axis.plot(t, frame[column], label=f"{symbol}{i + 1}")
+    input_axis.set_ylabel(f"{symbol} [{unit_of(frame, columns_of(frame, u)[0])}]")
     if learning:
         truth = frame.attrs.get("config", {}).get("plant", {})
         for name in learning:
@@ -187,8 +246,20 @@ def run_figure(frame):
         ax.grid(True, alpha=0.3)
         if ax.get_lines():
             _legend(ax)
+        if ax is not axes[-1]:
+            ax.tick_params(labelbottom=False)
     axes[-1].set_xlabel(time_label(frame))
-    fig.suptitle(run_title(frame), fontsize=9)
+    if phase:
+        ax = fig.add_subplot(grid[timed])
+        ax.plot(frame[phase[0]], frame[phase[1]], lw=1.0)
+        ax.plot(frame[phase[0]].iloc[0], frame[phase[1]].iloc[0], "o", color="C1",
+                label="start")
+        ax.set_xlabel(f"{phase[0]} [{unit_of(frame, phase[0])}]")
+        ax.set_ylabel(f"{phase[1]} [{unit_of(frame, phase[1])}]")
+        ax.set_title("phase portrait", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        _legend(ax)
+    fig.suptitle(wrapped(run_title(frame)), fontsize=9)
     return fig
 
 
@@ -218,8 +289,13 @@ def _settings(frame, keys):
 
 def run_labels(frames):
     """A legend label per run naming what differs between the runs (controller, overridden
-    values), and the settings all of them share. Runs that differ in nothing are named by
-    their folders."""
+    values), the settings all of them share, and the one differing key when only one differs
+    (``None`` otherwise). Runs that differ in nothing are named by their folders."""
+    labels, common, differing, _ = _differences(frames)
+    return labels, common
+
+
+def _differences(frames):
     keys = ["plant", "controller"]
     for frame in frames:
         for item in frame.attrs.get("overrides", []):
@@ -230,8 +306,40 @@ def run_labels(frames):
     differing = [k for k in keys if len({s[k] for s in settings}) > 1]
     common = [f"{k}={settings[0][k]}" for k in keys if k not in differing]
     if not differing:
-        return [f.attrs.get("folder", str(i)) for i, f in enumerate(frames)], common
-    return [", ".join(f"{k}={s[k]}" for k in differing) for s in settings], common
+        return [f.attrs.get("folder", str(i)) for i, f in enumerate(frames)], common, [], []
+    labels = [", ".join(f"{k}={s[k]}" for k in differing) for s in settings]
+    return labels, common, differing, settings
+
+
+COLORMAP_FROM = 4  # runs: fewer are told apart by a legend
+
+
+def numeric_key(frames):
+    """``(key, values)`` when the runs differ in one key only and its values are numbers (a
+    gain swept): the overlay colours them along a sequential colormap; else ``None``."""
+    _, _, differing, settings = _differences(frames)
+    if len(differing) != 1:
+        return None
+    try:
+        return differing[0], [float(s[differing[0]]) for s in settings]
+    except ValueError:
+        return None
+
+
+def check_overlay(frames):
+    """Refuse runs whose errors or inputs differ (another plant's joints, another input), in
+    one line naming the run that does not fit."""
+    first = frames[0]
+    u, _ = input_name(first)
+    shape = (columns_of(first, "e"), u, columns_of(first, u))
+    for frame in frames[1:]:
+        other_u, _ = input_name(frame)
+        other = (columns_of(frame, "e"), other_u, columns_of(frame, other_u))
+        if other != shape:
+            raise ConfigError("RUN", f"{frame.attrs.get('folder', '?')} cannot be overlaid on "
+                              f"{first.attrs.get('folder', '?')}: its errors and input are "
+                              f"{', '.join(other[0] + other[2]) or 'none'}, not "
+                              f"{', '.join(shape[0] + shape[2]) or 'none'}")
 
 
 def overlay_panels(frames):
@@ -253,8 +361,19 @@ def overlay_figure(frames, title=None):
     """Several runs (``load_run`` frames) on shared axes, one line per run in every panel that
     the run has; one legend for the figure."""
     plt = pyplot()
+    check_overlay(frames)
     panels = overlay_panels(frames)
     labels, common = run_labels(frames)
+    swept = numeric_key(frames) if len(frames) >= COLORMAP_FROM else None
+    colours = [f"C{i % 10}" for i in range(len(frames))]
+    if swept is not None:
+        from matplotlib import colormaps
+        from matplotlib.colors import Normalize
+
+        key, values = swept
+        norm = Normalize(min(values), max(values) if max(values) > min(values) else
+                         min(values) + 1)
+        colours = [colormaps["viridis"](norm(v)) for v in values]
     ncols = 2 if len(panels) > 1 else 1
     nrows = -(-len(panels) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(10, 2.2 * nrows + 1.0), sharex=True,
@@ -262,7 +381,7 @@ def overlay_figure(frames, title=None):
     for ax, (column, ylabel) in zip(axes.flat, panels):
         for i, (frame, label) in enumerate(zip(frames, labels)):
             if column in frame:
-                ax.plot(frame.index.to_numpy(), frame[column], color=f"C{i % 10}", lw=1.1,
+                ax.plot(frame.index.to_numpy(), frame[column], color=colours[i], lw=1.1,
                         label=label)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
@@ -270,14 +389,20 @@ def overlay_figure(frames, title=None):
         ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel(time_label(frames[0]))
-    handles = {}
-    for ax in axes.flat:
-        for line in ax.get_lines():
-            handles.setdefault(line.get_label(), line)
-    fig.legend(handles.values(), handles.keys(), loc="outside right upper", fontsize=8)
+    if swept is not None:
+        from matplotlib.cm import ScalarMappable
+
+        fig.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=list(axes.flat),
+                     location="right", label=key, shrink=0.8)
+    else:
+        handles = {}
+        for ax in axes.flat:
+            for line in ax.get_lines():
+                handles.setdefault(line.get_label(), line)
+        fig.legend(handles.values(), handles.keys(), loc="outside right upper", fontsize=8)
     heading = title or f"{len(frames)} runs"
     shared = f"\nsame in all: {', '.join(common)}" if common else ""
-    fig.suptitle(heading + shared, fontsize=9)
+    fig.suptitle(wrapped(heading + shared), fontsize=9)
     return fig
 
 

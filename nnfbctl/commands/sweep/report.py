@@ -53,7 +53,8 @@ def check_arguments(frame, sort=None, metrics=None, plot=None, x=None):
         raise ConfigError("--x", "is the horizontal axis of --plot METRIC; give --plot too")
     if plot:
         if not x:
-            raise ConfigError("--plot", f"needs --x KEY (a swept key; swept: {swept})")
+            raise ConfigError("--plot", f"needs --x KEY when other than one key is swept "
+                              f"(swept: {swept})")
         if x not in columns:
             raise ConfigError("--x", f"{x!r} is not a swept key; swept: {swept}")
         if plot not in numeric or frame[plot].isna().all():
@@ -82,8 +83,44 @@ def table(frame, sort=None, descending=False, metrics=None):
     return text_table(frame, [c for c in columns if c in frame], index="#")
 
 
+def default_x(frame, x):
+    """``x``, or the swept key when exactly one is swept."""
+    swept = frame.attrs.get("swept", [])
+    return x if x or len(swept) != 1 else swept[0]
+
+
+METRIC_SIGNALS = (("rms_e", "e"), ("max_abs_e", "e"), ("max_r_norm", "r"), ("rms_tau", None))
+
+
+def metric_unit(frame, metric):
+    """The unit of ``metric`` from a member's time series (an error metric in the tracked
+    output's unit, ``rms_tau`` in the input's), or ``None``."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    signal = next((s for prefix, s in METRIC_SIGNALS if metric.startswith(prefix)), False)
+    if signal is False:
+        return None
+    for folder in frame.get("folder", []):
+        path = Path(folder) / "timeseries.parquet"
+        if not path.exists():
+            continue
+        try:
+            meta = pq.read_schema(path).metadata or {}
+            units = json.loads(meta.get(b"nnfb.units", b"{}"))
+            roles = json.loads(meta.get(b"nnfb.roles", b"{}"))
+        except (OSError, ValueError):
+            continue
+        if signal is None:
+            signal = next((n for n, r in roles.items() if r == "input"), None)
+        return units.get(f"{signal}_1", units.get(signal)) if signal else None
+    return None
+
+
 def plot(frame, metric, x, out):
-    """A PNG of ``metric`` against ``x``, one line per combination of the other swept keys."""
+    """A PNG of ``metric`` against ``x``, one line per combination of the other swept keys,
+    titled with the sweep, the metric's unit on its axis."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -102,8 +139,11 @@ def plot(frame, metric, x, out):
     for label, points in groups.items():
         points.sort()
         ax.plot([p[0] for p in points], [p[1] for p in points], marker="o", label=label)
+    unit = metric_unit(frame, metric)
     ax.set_xlabel(x)
-    ax.set_ylabel(metric)
+    ax.set_ylabel(f"{metric} [{unit}]" if unit else metric)
+    ax.set_title(f"sweep {frame.attrs.get('sweep', '')}: {metric} against {x} "
+                 f"({len(valid)} members)", fontsize=9)
     ax.grid(True, alpha=0.3)
     if len(groups) > 1 or others:
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1), borderaxespad=0)
