@@ -18,6 +18,7 @@ import sys
 import threading
 
 LIGHT_COMMANDS = ("list", "ls", "show", "--help", "-h", "help")  # no JAX: they read and print
+HELP_FLAGS = ("--help", "-h", "--hydra-help")  # nnfb run --help, nnfb design -h: no JAX either
 COMMAND_MODULES = {"run": ("nnfbctl.commands.app",), "design": ("nnfbctl.design.app",),
                    "tune": ("nnfbctl.commands.tune", "nnfbctl.config.compose"),
                    "analyze": ("nnfbctl.commands.analyze", "nnfbctl.config.compose")}
@@ -64,14 +65,16 @@ def main():
 def load_command():
     """Import the package and the modules of the command named in ``sys.argv``; return the
     command line's ``main``."""
-    light = (sys.argv[1] if len(sys.argv) > 1 else "--help") in LIGHT_COMMANDS
+    first = sys.argv[1] if len(sys.argv) > 1 else "--help"
+    light = first in LIGHT_COMMANDS or (first in ("run", "design")
+                                        and any(a in HELP_FLAGS for a in sys.argv[2:]))
     if light:
         os.environ["_NNFB_WITHOUT_ENGINE"] = "1"
     try:
         from nnfbctl.commands.cli import main as nnfb
     finally:
         os.environ.pop("_NNFB_WITHOUT_ENGINE", None)
-    for module in COMMAND_MODULES.get(sys.argv[1] if len(sys.argv) > 1 else "", ()):
+    for module in () if light else COMMAND_MODULES.get(first, ()):
         importlib.import_module(module)
     return nnfb
 

@@ -230,6 +230,12 @@ def test_bash_completion_completes_run_overrides(tmp_path):
                                     "summary", "tune", "animate", "reproduce", "analyze"]
     design = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb design method="})
     assert "method=kleinman" in design.stdout.split(), design.stderr
+    run_groups = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb run "})
+    assert "controller=" in run_groups.stdout.split()
+    assert not any(w.startswith("method") for w in run_groups.stdout.split())  # design's only
+    design_groups = nnfb("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": "nnfb design "})
+    assert {"method=", "plant="} <= set(design_groups.stdout.split())
+    assert not any(w.startswith(("controller", "sim")) for w in design_groups.stdout.split())
 
 
 def test_plot_writes_a_figure(single_run, tmp_path):

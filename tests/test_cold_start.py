@@ -129,3 +129,21 @@ def test_reading_commands_do_not_start_jax(tmp_path, command):
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout
+
+
+@pytest.mark.parametrize("flag", ["--help", "-h"])
+def test_run_help_composes_the_config_without_jax(tmp_path, flag):
+    """``nnfb run --help`` shows the composed config (Hydra's app help) without starting JAX
+    or the engine (under a second)."""
+    import subprocess
+    import sys
+
+    probe = ("import sys, io, contextlib; sys.argv = ['nnfb', 'run', %r]; import nnfb_command; "
+             "main = nnfb_command.load_command(); out = io.StringIO()\n"
+             "try:\n    with contextlib.redirect_stdout(out): main()\n"
+             "except SystemExit: pass\n"
+             "print('plant:' in out.getvalue(), 'jax' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", probe % flag], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "True False", result.stdout

@@ -126,8 +126,30 @@ def completion(args):
         from nnfbctl.commands.app import run_app as app
 
     sys.argv = ["nnfb", "-sc", *args]
-    app()
+    if not any(a.startswith("query=") for a in args):
+        app()
+        return 0
+    import contextlib
+    import io
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        app()
+    print(" ".join(word for word in out.getvalue().split() if offered(word, command)))
     return 0
+
+
+RUN_ONLY = ("world", "actuator", "controller", "reference", "gains", "sim", "record",
+            "experiment", "objective")
+DESIGN_ONLY = ("method",)
+
+
+def offered(word, command):
+    """Whether completion offers ``word`` (``group=``, ``key.``) to ``command``: ``nnfb run``
+    not the design methods, ``nnfb design`` not the run's groups (its config holds the plant
+    and the method)."""
+    key = word.lstrip("+~").split("=", 1)[0].split(".", 1)[0]
+    return key not in (RUN_ONLY if command == "design" else DESIGN_ONLY)
 
 
 def describe(path, width=110):
