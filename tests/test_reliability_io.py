@@ -147,6 +147,25 @@ def test_a_full_disk_fails_the_run_with_one_line_and_no_file(tmp_path, small_dis
     assert json.loads((mine / "metrics.json").read_text())["status"] == "ok"
 
 
+def test_a_sweep_onto_a_full_disk_names_the_file_and_leaves_no_empty_one(tmp_path, small_disk):
+    """Hydra's sweeper writes ``multirun.yaml`` before any member: on a full disk it was left
+    empty under its name and the error named no file. Then, with room for a little, each
+    member that does not fit fails naming its file, and the summary that does not fit too."""
+    filler = small_disk / "filler"
+    filler.write_bytes(b"\0" * (160 * 1024 - 4096))
+    sweep = ("-m", "gains.Kv=10,20,30", *SHORT)
+    result = nnfb("run", *sweep, "hydra.sweep.dir=disk/full", cwd=tmp_path)
+    assert result.returncode == 1
+    assert error_line(result) == "cannot write multirun.yaml in disk/full: No space left on device"
+    assert not (small_disk / "full").exists() and not temporary_files(small_disk)
+    filler.write_bytes(b"\0" * (160 * 1024 - 40 * 1024))
+    result = nnfb("run", *sweep, "hydra.sweep.dir=disk/some", cwd=tmp_path)
+    assert result.returncode == 1
+    assert "cannot write" in result.stderr and "No space left on device" in result.stderr
+    empty = [p for p in small_disk.rglob("*") if p.is_file() and p.stat().st_size == 0]
+    assert not empty and not temporary_files(small_disk)
+
+
 def test_other_io_errors_read_as_such(tmp_path):
     (tmp_path / "afile").write_text("")
     result = nnfb("run", *SHORT, "hydra.run.dir=afile/run", cwd=tmp_path)

@@ -133,6 +133,38 @@ def install():
     hydra.core.utils._save_config = save_config
 
 
+def atomic_save_class():
+    """OmegaConf whose ``save`` to a path writes under a temporary name and renames (a sweep's
+    ``multirun.yaml``, the Optuna sweeper's ``optimization_results.yaml``: a full disk left them
+    empty under their names, with an error naming no file)."""
+    from omegaconf import OmegaConf
+
+    class AtomicSave(OmegaConf):
+        @staticmethod
+        def save(config, f, resolve=False):
+            if not isinstance(f, str | os.PathLike):
+                return OmegaConf.save(config, f, resolve=resolve)
+            write_file(Path(f), OmegaConf.to_yaml(config, resolve=resolve))
+            return None
+
+    return AtomicSave
+
+
+SWEEPER_MODULES = ("hydra._internal.core_plugins.basic_sweeper",
+                   "hydra_plugins.hydra_optuna_sweeper._impl")
+
+
+def install_for_sweeper():
+    """:class:`AtomicSave` in the sweepers' modules as Hydra has loaded them (its plugin scan
+    executes them again, so this runs when a sweep starts, before the sweeper writes)."""
+    import sys
+
+    for name in SWEEPER_MODULES:
+        module = sys.modules.get(name)
+        if module is not None:
+            module.OmegaConf = atomic_save_class()
+
+
 def missing_dirs(path):
     """``path`` and those of its parents that do not exist, deepest first."""
     missing = []

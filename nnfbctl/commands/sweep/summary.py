@@ -255,6 +255,9 @@ class SweepSummary(Callback):
 
     @exits_on_error
     def on_multirun_start(self, config, **kwargs):
+        from nnfbctl.commands.run_folder import install_for_sweeper
+
+        install_for_sweeper()
         self.lock = claim_sweep(config.hydra.sweep.dir, [MEMBER_LIST])
         start_sweep(config.hydra.sweep.dir)
 
