@@ -89,8 +89,8 @@ def test_design_folder_and_the_designed_controller_in_closed_loop(tmp_path):
     assert (folder / "convergence.png").read_bytes()[:4] == b"\x89PNG"
     assert (folder / ".hydra" / "config.yaml").is_file()
     assert "controller=designed controller.design=d" in result.stderr + result.stdout
-    last = document["iterations"] - 1  # the numbers the design ended on are shown
-    assert re.search(rf"^kleinman iteration {last}: cost ", result.stdout, re.M), result.stdout
+    shown = [int(i) for i in re.findall(r"^kleinman iteration (\d+): cost ", result.stdout, re.M)]
+    assert shown == list(range(document["iterations"])), result.stdout  # every one of them
 
     run = nnfb("run", "plant=linear", "plant.A=" + str(A_UNSTABLE), "plant.x0=[1,-0.5]",
                "controller=designed", f"controller.design={folder}", "sim.t_final=12",
@@ -196,3 +196,17 @@ def test_polynomial_basis_and_its_closed_form_jacobian():
                                    np.zeros((15, 2)), atol=1e-12)
         # the Hessian through the closed form is finite, zeros of the state included
         assert np.isfinite(np.asarray(jax.jacfwd(basis.jacobian)(x))).all()
+
+
+def test_a_long_design_shows_its_first_iterations_every_tenth_and_the_last(caplog):
+    import logging
+
+    from nnfbctl.design.method import SHOWN_FIRST, IterationLog
+
+    iterations = IterationLog("toy")
+    with caplog.at_level(logging.INFO, logger="nnfb"):
+        for k in range(47):
+            iterations.add(change=1.0 / (k + 1))
+        iterations.close()
+    shown = [int(m.split()[2].rstrip(":")) for m in caplog.messages]
+    assert shown == [*range(SHOWN_FIRST), 20, 30, 40, 46] and len(iterations.rows) == 47

@@ -30,11 +30,15 @@ def plant_error(message):
     return ConfigError("plant", message, absolute=True)
 
 
+SHOWN_FIRST = 20
+
+
 class IterationLog:
     """The rows of ``iterations.parquet``: ``iteration`` and the method's numbers (a cost or
     value at reference states, the change of the weights, the residual of the value
-    equation). A progress line is logged for the first iterations and every tenth, and the last
-    one when the design ends (:meth:`close`)."""
+    equation). A progress line is logged for each of the first :data:`SHOWN_FIRST` iterations
+    (every iteration of most designs), then for every tenth, and for the last one when the
+    design ends (:meth:`close`); ``iterations.parquet`` holds them all."""
 
     def __init__(self, name="design"):
         self.name = name
@@ -50,7 +54,7 @@ class IterationLog:
 
     @staticmethod
     def _shown(i):
-        return i < 5 or i % 10 == 0
+        return i < SHOWN_FIRST or i % 10 == 0
 
     def _log(self, row):
         numbers = ", ".join(f"{k} {v:.4g}" for k, v in row.items() if k != "iteration")
