@@ -283,3 +283,14 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path):
     table = pq.read_table(tmp_path / "outputs/int/timeseries.parquet")
     assert table.num_rows == round(metrics["t_end"] / 0.01) + 1
     assert "interrupted" in out
+
+
+def test_help_lists_the_groups_of_its_own_command(tmp_path):
+    """``nnfb run --help`` and ``nnfb design --help`` read one config folder; each lists its
+    own groups only (no ``method`` for a run, no ``controller`` for a design)."""
+    run = nnfb("run", "--help", cwd=tmp_path)
+    design = nnfb("design", "--help", cwd=tmp_path)
+    assert run.returncode == 0 and design.returncode == 0
+    groups = run.stdout.split("== Configuration groups")[1].split("== Config")[0]
+    assert "\ncontroller: " in groups and "\nplant: " in groups and "\nmethod:" not in groups
+    assert "\nmethod:" in design.stdout and "\ncontroller: " not in design.stdout

@@ -21,6 +21,8 @@
 """
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import re
@@ -73,7 +75,8 @@ def cmd_run(args):
             from nnfbctl.commands.app import run_app
 
             sys.argv = ["nnfb run", *args]
-            run_app()
+            with groups_of("run", args):
+                run_app()
         except KeyboardInterrupt:  # one not turned into an interrupted run or sweep
             print("nnfb: interrupted", file=sys.stderr)
             return interrupts.exit_status()
@@ -90,7 +93,8 @@ def cmd_design(args):
         from nnfbctl.design.app import design_app
 
         sys.argv = ["nnfb design", *args]
-        design_app()
+        with groups_of("design", args):
+            design_app()
     except KeyboardInterrupt:
         print("nnfb: interrupted", file=sys.stderr)
         return 130
@@ -137,6 +141,28 @@ def completion(args):
         app()
     print(" ".join(word for word in out.getvalue().split() if offered(word, command)))
     return 0
+
+
+@contextlib.contextmanager
+def groups_of(command, args):
+    """With ``--help``: the app's help with the config groups of the other command left out
+    (both apps read one config folder, so Hydra lists ``method`` for ``nnfb run``)."""
+    if not any(a in ("--help", "-h") for a in args):
+        yield
+        return
+    out = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out):
+            yield
+    finally:
+        kept, in_groups = [], False
+        for line in out.getvalue().split("\n"):
+            if line.startswith("== "):
+                in_groups = line.startswith("== Configuration groups")
+            group = line.split(":")[0].split("/")[0] if ":" in line else None
+            if not (in_groups and group and not offered(group, command)):
+                kept.append(line)
+        print("\n".join(kept), end="")
 
 
 RUN_ONLY = ("world", "actuator", "controller", "reference", "gains", "sim", "record",
