@@ -10,7 +10,7 @@ PIP_INSTALL := PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pi
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .DEFAULT_GOAL := help
-.PHONY: help install install-ray install-browser run test test-full bench lint view figures clean
+.PHONY: help install install-ray install-slurm install-browser run test test-full bench lint view figures clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  make %-16s %s\n", $$1, $$2}'
@@ -27,6 +27,9 @@ install: $(STAMP)  ## create .venv and install nnfb with its test tools
 
 install-ray: $(STAMP)  ## add the Ray launcher extra (pins cloudpickle<3)
 	$(PIP_INSTALL) -e '.[dev,ray]'
+
+install-slurm: $(STAMP)  ## add the Slurm launcher extra (hydra-submitit-launcher)
+	$(PIP_INSTALL) -e '.[dev,slurm]'
 
 install-browser:  ## Debian's Chromium and its driver, for the web viewer's browser test
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \

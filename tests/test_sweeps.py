@@ -163,6 +163,30 @@ def test_joblib_launcher_completes_two_members(tmp_path):
     assert all(r["status"] == "ok" for r in rows)
 
 
+@pytest.mark.slurm
+@pytest.mark.full("submitit's executor starts a process per member (about 6 s): "
+                  "test_joblib_launcher_completes_two_members runs the same members through "
+                  "Hydra's process-pool launcher")
+def test_submitit_local_launcher_completes_two_members(tmp_path):
+    """``hydra/launcher=submitit_local`` (the Slurm extra's launcher with submitit's local
+    executor, as ``submitit_slurm`` submits to a cluster): each member a job of its own,
+    its folder and the sweep's summary as with the other launchers."""
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher",
+                        reason="the slurm extra is not installed")
+    result, root = sweep(tmp_path, "submitit", "hydra/launcher=submitit_local",
+                         "controller=pd", "gains.Kv=10,20", "sim.t_final=1")
+    assert result.returncode == 0, result.stderr
+    rows = pq.read_table(root / "summary.parquet").to_pylist()
+    assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
+    assert all(r["status"] == "ok" for r in rows)
+    for member in (root / "0", root / "1"):
+        assert json.loads((member / "metrics.json").read_text())["status"] == "ok"
+        assert (member / "timeseries.parquet").is_file()
+    assert any((root / ".submitit").rglob("*_log.out")), "submitit kept no job log"
+    listed = nnfb("ls", cwd=tmp_path)
+    assert listed.returncode == 0 and "sweep of 2" in listed.stdout
+
+
 def test_optuna_example_runs_a_handful_of_trials(tmp_path):
     """... into a study kept in a sqlite file (Optuna 2.10's storage needs SQLAlchemy < 2)."""
     import sqlite3
