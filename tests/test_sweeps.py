@@ -239,6 +239,7 @@ def test_ray_launcher_completes_two_members(tmp_path):
     link.symlink_to(temp)
     try:
         result, root = sweep(tmp_path, "ray", "hydra/launcher=ray",
+                             "hydra.launcher.ray.init.address=local",  # not a cluster running
                              "+hydra.launcher.ray.init.num_cpus=2",
                              "+hydra.launcher.ray.init.include_dashboard=false",
                              f"+hydra.launcher.ray.init._temp_dir={link}",
@@ -251,6 +252,55 @@ def test_ray_launcher_completes_two_members(tmp_path):
     assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
     assert all(r["status"] == "ok" for r in rows)
     assert any(temp.iterdir()), "ray did not use the test's temporary folder"
+
+
+@pytest.mark.ray
+@pytest.mark.full("starts a Ray head with ray start (about 20 s): test_joblib_launcher_completes_"
+                  "two_members runs the same members through Hydra's process-pool launcher")
+def test_ray_cluster_started_by_ray_start_runs_a_sweep_by_its_address(tmp_path):
+    """The README's steps: ``ray start --head``, then ``hydra/launcher=ray_cluster`` with the
+    head's address (nnfb's launcher config leaves the object store to the cluster, which Ray
+    requires when connecting) and an absolute sweep folder; a relative one is refused in one
+    line (the cluster's workers would write the members in their own working folders)."""
+    pytest.importorskip("hydra_plugins.hydra_ray_launcher", reason="the ray extra is not installed")
+    import os
+    import signal
+    import socket
+    import subprocess
+    import tempfile
+    import time
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    ray = str(Path(os.sys.executable).with_name("ray"))
+    temp = Path(tempfile.mkdtemp(prefix="rc", dir="/tmp"))  # Ray's sockets: short paths
+    head = subprocess.Popen([ray, "start", "--head", f"--port={port}", "--num-cpus=2",
+                             "--include-dashboard=false", f"--temp-dir={temp}",
+                             "--disable-usage-stats", "--block"], start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    address = f"127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90
+        while subprocess.run([ray, "status", f"--address={address}"], capture_output=True,
+                             timeout=60).returncode != 0:
+            assert time.monotonic() < deadline and head.poll() is None, "the head did not start"
+            time.sleep(1)
+        on_cluster = ("-m", "hydra/launcher=ray_cluster",
+                      f"hydra.launcher.ray.init.address={address}", "controller=pd",
+                      "gains.Kv=10,20", "sim.t_final=0.5", "record.final_window=0.2")
+        relative = nnfb("run", *on_cluster, "hydra.sweep.dir=multirun/rel", cwd=tmp_path)
+        assert relative.returncode == 2 and relative.stderr.count("\n") == 1
+        assert "hydra.sweep.dir: multirun/rel is relative" in relative.stderr
+        shared = tmp_path / "shared"
+        result = nnfb("run", *on_cluster, f"hydra.sweep.dir={shared}", cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        rows = pq.read_table(shared / "summary.parquet").to_pylist()
+        assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
+        assert all(r["status"] == "ok" for r in rows)
+    finally:
+        os.killpg(head.pid, signal.SIGTERM)
+        head.wait(timeout=60)
 
 
 def test_modeling_error_experiment_sweep_and_its_summary(tmp_path):

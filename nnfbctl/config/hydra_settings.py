@@ -5,8 +5,10 @@ job name), which files and sockets its log reaches (``job_logging``), which code
 job (callbacks, launcher, sweeper) and which modules are imported while composing
 (``searchpath``). A config file is data that people share, so:
 
-* **config files** other than nnfb's primary configs (``conf/config.yaml``, ``conf/design.yaml``)
-  and Hydra's own ``hydra/...`` option files shipped in Python packages set only the sweep:
+* **config files** other than nnfb's primary configs (``conf/config.yaml``, ``conf/design.yaml``),
+  the ``hydra/...`` options nnfb ships in ``conf/hydra/`` (:data:`NNFB_HYDRA_OPTIONS`: the Ray
+  launcher for an existing cluster) and Hydra's own ``hydra/...`` option files shipped in Python
+  packages set only the sweep:
   ``hydra.mode``, ``hydra.sweeper.params`` and the sweeper's plain settings
   (:data:`FILE_SETTINGS`). An experiment, a component option, a file of ``--config-dir`` or of a
   search path that sets anything else is refused, naming the file and the key;
@@ -33,6 +35,7 @@ from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.kernel.paths import CONF_DIR, display_path
 
 PRIMARY_CONFIGS = ("config", "design")
+NNFB_HYDRA_OPTIONS = ("hydra/launcher/ray_cluster",)  # Hydra options nnfb ships in conf/hydra/
 NNFB_CALLBACKS = ("run_folder", "sweep_summary")  # the names conf/ gives nnfb's callbacks
 # what a config file that is not nnfb's primary config may set under ``hydra`` (prefixes)
 FILE_SETTINGS = ("mode", "sweeper.params", "sweeper.direction", "sweeper.n_trials",
@@ -71,6 +74,8 @@ def trusted_source(default, result):
     nnfb's own config folder, or a ``hydra/...`` option that Hydra or a plugin ships in code."""
     if result.path.startswith("structured://"):
         return True  # registered in Python by Hydra, a plugin or nnfb (no file can add one)
+    if default.config_path in NNFB_HYDRA_OPTIONS and _is_conf_dir(result):
+        return True
     if default.config_path.startswith("hydra/"):
         return result.path.startswith(TRUSTED_PACKAGES)
     return default.primary and default.config_path in PRIMARY_CONFIGS and _is_conf_dir(result)

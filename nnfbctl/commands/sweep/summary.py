@@ -22,6 +22,7 @@ from nnfbctl.commands.errors_cli import exits_on_error, full_error_wanted, one_l
 from nnfbctl.commands.run_folder import claim_sweep
 from nnfbctl.commands.runs import MEMBER_LIST, listed_members
 from nnfbctl.kernel import interrupts
+from nnfbctl.kernel.errors import ConfigError
 from nnfbctl.record.atomic import open_no_link, write_file
 from nnfbctl.record.read import UnreadableFile, read_json_object, read_yaml_list
 
@@ -248,6 +249,22 @@ def write_summary(sweep_dir, folders=None):
     return path, rows
 
 
+def check_cluster_folder(config):
+    """Refuse a relative sweep folder for Ray on an existing cluster: its workers write the
+    members where they run, whose working folder is not this one (the members would be lost
+    to this machine). Give a folder on a file system the nodes share, by its absolute path."""
+    launcher = config.hydra.launcher
+    target = str(launcher.get("_target_", ""))
+    if not target.startswith("hydra_plugins.hydra_ray_launcher."):
+        return
+    address = (launcher.get("ray") or {}).get("init", {}).get("address")
+    if address not in (None, "local") and not Path(str(config.hydra.sweep.dir)).is_absolute():
+        raise ConfigError("hydra.sweep.dir", f"{config.hydra.sweep.dir} is relative: the workers "
+                          f"of the Ray cluster at {address} write the members in their own "
+                          "working folders; give an absolute folder the nodes share "
+                          "(hydra.sweep.dir=/shared/sweeps/NAME)")
+
+
 class SweepSummary(Callback):
     """Locks the sweep folder while the multirun runs and writes the summary when it ends;
     exits with 130 (143 after SIGTERM) if the sweep was interrupted, else with 1 if a member
@@ -258,6 +275,7 @@ class SweepSummary(Callback):
         from nnfbctl.commands.run_folder import install_for_sweeper
 
         install_for_sweeper()
+        check_cluster_folder(config)
         self.lock = claim_sweep(config.hydra.sweep.dir, [MEMBER_LIST])
         start_sweep(config.hydra.sweep.dir)
 
