@@ -270,3 +270,20 @@ def test_a_killed_runs_temporary_files_are_removed_by_the_next_run(tmp_path):
     assert result.returncode == 0, result.stderr
     assert not any(path.exists() for path in stale)
     assert (run / "timeseries.parquet").exists()
+
+
+def test_only_the_hydra_options_nnfb_ships_may_set_the_launcher():
+    """``conf/hydra/launcher/ray_cluster.yaml`` is nnfb's and sets the Ray launcher's init; a
+    file of the same kind added beside it is refused naming the file and the key."""
+    from nnfbctl.kernel.paths import CONF_DIR
+
+    shipped = compose(["hydra/launcher=ray_cluster"], config_name="config")
+    assert shipped is not None
+    added = CONF_DIR / "hydra" / "launcher" / f"_test_added_{os.getpid()}.yaml"
+    added.write_text("defaults:\n  - ray\nray:\n  init:\n    address: auto\n")
+    try:
+        with pytest.raises(ConfigError, match=r"^hydra\.launcher\.ray\.init\.address: refused "
+                                              rf"in .*{added.name}"):
+            compose([f"hydra/launcher={added.stem}"])
+    finally:
+        added.unlink()
