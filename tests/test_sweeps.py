@@ -2,6 +2,7 @@
 and divergences are recorded, the summary has the right rows and types."""
 
 import json
+import os
 import pickle
 import re
 from pathlib import Path
@@ -301,6 +302,25 @@ def test_ray_cluster_started_by_ray_start_runs_a_sweep_by_its_address(tmp_path):
     finally:
         os.killpg(head.pid, signal.SIGTERM)
         head.wait(timeout=60)
+
+
+@pytest.mark.full("Hydra's 20 launcher tests compose and run Hydra's own test apps (about 30 s); "
+                  "make test runs nnfb's sweeps through the batched launcher throughout")
+def test_hydras_launcher_suites_pass_with_the_batched_launcher():
+    """Hydra's ``LauncherTestSuite`` and ``IntegrationTestSuite``, as Hydra's launcher plugins
+    run them, against ``hydra/launcher=batched`` (another app's task runs as with the basic
+    launcher), in a pytest process of their own."""
+    import subprocess
+    import sys
+
+    suite = Path(__file__).parent / "launcher_suite"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_")}
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                           "-p", "no:xdist", str(suite / "hydra_launcher_suite.py"),
+                           "--confcutdir", str(suite)], capture_output=True, text=True,
+                          timeout=900, env=env, cwd=suite)
+    assert done.returncode == 0, done.stdout[-3000:]
+    assert re.search(r"\b20 passed\b", done.stdout), done.stdout[-500:]
 
 
 def test_modeling_error_experiment_sweep_and_its_summary(tmp_path):

@@ -81,4 +81,5 @@ def task(cfg):
     return metrics.get(objective) if objective else metrics
 
 
+task.nnfb_run = True  # the batched launcher simulates the members of this task itself
 run_app = hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")(task)

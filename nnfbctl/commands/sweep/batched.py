@@ -67,6 +67,8 @@ class BatchedSweep(Launcher):
         return self._bases[key]
 
     def launch(self, job_overrides, initial_job_idx):
+        if not getattr(self.task_function, "nnfb_run", False):
+            return self._launch_foreign(job_overrides, initial_job_idx)
         setup_globals()
         configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
         Path(str(self.config.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
@@ -132,6 +134,18 @@ class BatchedSweep(Launcher):
         log.info("%d members done in %.1f s (%d vectorized simulation%s)", len(members),
                  time.perf_counter() - start, simulations, "" if simulations == 1 else "s")
         return results
+
+    def _launch_foreign(self, job_overrides, initial_job_idx):
+        """Another Hydra app's task (the launcher is registered for every app in the
+        environment): its jobs run one after another as Hydra's basic launcher runs them, each
+        calling the task, with its status as the task gave it. Simulating members together is
+        for nnfb's own task, whose members the launcher builds and writes itself."""
+        from hydra._internal.core_plugins.basic_launcher import BasicLauncher
+
+        basic = BasicLauncher()
+        basic.setup(hydra_context=self.hydra_context, task_function=self.task_function,
+                    config=self.config)
+        return basic.launch(job_overrides, initial_job_idx)
 
     def _fast_path_allowed(self):
         """A member folder named after the overrides needs Hydra's own composition."""
