@@ -114,36 +114,35 @@ def test_a_multirun_is_composed_as_before(main_hydra, overrides, mode):
     assert main_hydra.config_loader.nnfb_run_config is None
 
 
+def probe_line(code, cwd):
+    """The last line ``code`` prints in a fresh interpreter (which must exit 0)."""
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    return result.stdout.strip().splitlines()[-1]
+
+
 @pytest.mark.parametrize("command", ["list", "ls", "show", "--help"])
 def test_reading_commands_do_not_start_jax(tmp_path, command):
     """``nnfb list``, ``ls``, ``show`` and ``--help`` read files and print: importing their
     code (and running ``ls``) loads neither JAX nor Hydra's app."""
-    import subprocess
-    import sys
-
     probe = ("import sys; sys.argv = ['nnfb', %r]; import nnfb_command; "
              "main = nnfb_command.load_command(); main() if sys.argv[1] == 'ls' else None; "
              "print(sorted(m for m in ('jax', 'nnfbctl.commands.app', 'pandas') "
              "if m in sys.modules))")
-    result = subprocess.run([sys.executable, "-c", probe % command], cwd=tmp_path,
-                            capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout
+    assert probe_line(probe % command, tmp_path) == "[]"
 
 
 @pytest.mark.parametrize("flag", ["--help", "-h"])
 def test_run_help_composes_the_config_without_jax(tmp_path, flag):
     """``nnfb run --help`` shows the composed config (Hydra's app help) without starting JAX
     or the engine (under a second)."""
-    import subprocess
-    import sys
-
     probe = ("import sys, io, contextlib; sys.argv = ['nnfb', 'run', %r]; import nnfb_command; "
              "main = nnfb_command.load_command(); out = io.StringIO()\n"
              "try:\n    with contextlib.redirect_stdout(out): main()\n"
              "except SystemExit: pass\n"
              "print('plant:' in out.getvalue(), 'jax' in sys.modules)")
-    result = subprocess.run([sys.executable, "-c", probe % flag], cwd=tmp_path,
-                            capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.strip().splitlines()[-1] == "True False", result.stdout
+    assert probe_line(probe % flag, tmp_path) == "True False"
