@@ -79,6 +79,11 @@ def test_batched_members_equal_unbatched(batched_and_basic):
     assert re.search(r"6 members done in [0-9.]+ s \(2 vectorized simulations\)",
                      batched.stdout + batched.stderr)
     assert_members_equal(batched_dir, basic_dir, members=6, rows=201)
+    for member in range(6):  # each member's job log as a single run writes it
+        logs = [re.sub(r"compile [0-9.]+ s, simulate [0-9.]+ s", "", (root / str(member) /
+                       "app.log").read_text()).replace(str(root.name), "SWEEP")
+                for root in (batched_dir, basic_dir)]
+        assert logs[0] == logs[1] and logs[0].startswith("run folder: "), logs
 
 
 def test_small_sweep_members_run_the_job_callbacks(tmp_path):

@@ -89,20 +89,30 @@ def final_window_text(metrics):
     return f"over the last {window:.3g} s"
 
 
-def report(out_dir, metrics):
+def report_lines(out_dir, metrics):
+    """``[(level, line)]`` a run reports: its folder, status and errors, and what a diverged or
+    interrupted run kept (the job log of a run; a batched sweep member's ``app.log``)."""
     status = metrics["status"]
     joints = sorted(k for k in metrics if k.startswith("rms_e_final_"))
     finals = ", ".join(f"{metrics[k]:.3g}" for k in joints)
     tracking = f"RMS e {final_window_text(metrics)}: [{finals}]" if joints else "open loop"
-    log.info("run folder: %s", display_path(out_dir))
-    log.info("status: %s   %s   compile %.2f s, simulate %.3f s", status, tracking,
-             metrics["compile_seconds"], metrics["simulate_seconds"])
+    lines = [(logging.INFO, f"run folder: {display_path(out_dir)}"),
+             (logging.INFO, f"status: {status}   {tracking}   compile "
+                            f"{metrics['compile_seconds']:.2f} s, simulate "
+                            f"{metrics['simulate_seconds']:.3f} s")]
     if status == "diverged":
-        log.warning("the run diverged at t = %.4g s; its outputs hold the samples up to t = %.4g s",
-                    metrics.get("t_diverged", float("nan")), metrics["t_end"])
+        lines.append((logging.WARNING, f"the run diverged at t = "
+                      f"{metrics.get('t_diverged', float('nan')):.4g} s; its outputs hold the "
+                      f"samples up to t = {metrics['t_end']:.4g} s"))
     elif status == "interrupted":
-        log.warning("the run was interrupted; its outputs hold the samples up to t = %.4g s",
-                    metrics["t_end"])
+        lines.append((logging.WARNING, "the run was interrupted; its outputs hold the samples "
+                      f"up to t = {metrics['t_end']:.4g} s"))
+    return lines
+
+
+def report(out_dir, metrics):
+    for level, line in report_lines(out_dir, metrics):
+        log.log(level, line)
 
 
 def preload(module):

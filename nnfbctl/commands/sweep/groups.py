@@ -14,6 +14,7 @@
 """
 
 import contextlib
+import logging
 from collections import defaultdict
 
 import jax
@@ -115,8 +116,19 @@ def finish_member(m):
         return _failed(m)
 
 
+JOB_LOG = "app.log"  # a run's job log as Hydra's job logging names it (hydra.job.name: app)
+
+
+def write_job_log(m, lines):
+    """The member's ``app.log``: the lines a single run logs (its folder and status), for a
+    member composed as Hydra's job (with its ``hydra.yaml``), as Hydra's launchers write it; a
+    large sweep's members keep ``metrics.json`` only."""
+    if m.hydra_yaml is not None:
+        write_file(m.out_dir / JOB_LOG, "".join(f"{line}\n" for _, line in lines))
+
+
 def _write_member(m):
-    from nnfbctl.commands.runner import write_outputs
+    from nnfbctl.commands.runner import report_lines, write_outputs
 
     hydra_dir = m.out_dir / ".hydra"
     hydra_dir.mkdir(parents=True, exist_ok=True)
@@ -126,11 +138,13 @@ def _write_member(m):
         write_file(hydra_dir / "hydra.yaml", m.hydra_yaml)
     if m.phase is Phase.FAILED:
         write_metrics(m.out_dir / "metrics.json", {"status": "failed", "error": m.error})
+        write_job_log(m, [(logging.ERROR, f"failed: {m.error}")])
         return _failed(m)
     if m.phase is not Phase.SIMULATED:  # not run: the sweep was interrupted
         write_metrics(m.out_dir / "metrics.json", {"status": "interrupted", "t_end": 0.0})
         return {"status": "interrupted"}, None
     metrics = write_outputs(m.out_dir, m.trajectory, m.setup, m.config_yaml, m.choices)
+    write_job_log(m, report_lines(m.out_dir, metrics))
     warning = None
     if metrics["status"] == "diverged":  # interrupted members are counted by the summary
         warning = (f"member #{m.index}: {metrics['status']} at t = "
