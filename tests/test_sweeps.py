@@ -97,6 +97,7 @@ def test_small_sweep_members_run_the_job_callbacks(tmp_path):
         config = pickle.loads((member / ".hydra" / "config.pickle").read_bytes())
         job_return = pickle.loads((member / ".hydra" / "job_return.pickle").read_bytes())
         assert config.gains.Kv == job_return.cfg.gains.Kv == [10, 20][int(member.name)]
+        assert job_return.task_name == "app"  # hydra.job.name, as Hydra's launchers name it
         metrics = json.loads((member / "metrics.json").read_text())
         assert job_return.return_value["rms_e_1"] == pytest.approx(metrics["rms_e_1"])
 

@@ -125,7 +125,8 @@ class BatchedSweep(Launcher):
             if warning:
                 # by its value: a member a worker failed is failed only in the worker's copy
                 (log.error if value == {"status": "failed"} else log.warning)(warning)
-            ret = JobReturn(overrides=m.overrides, working_dir=str(m.out_dir), task_name="nnfb",
+            ret = JobReturn(overrides=m.overrides, working_dir=str(m.out_dir),
+                            task_name=str(self.config.hydra.job.name),  # as Hydra names it
                             status=JobStatus.COMPLETED)
             ret.return_value = value
             if m.job_config is not None:
