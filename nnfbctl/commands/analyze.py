@@ -133,10 +133,6 @@ def margins(loop):
             "gain_crossover": float(w_gc)}
 
 
-def stable(poles, discrete):
-    return bool(np.all(np.abs(poles) < 1)) if discrete else bool(np.all(poles.real < 0))
-
-
 def analyse(plant, A, B, C, D, gain=None, gain_output=None):
     """The analysis document and the systems to draw: ``(document, step_sys, loop)``."""
     open_loop = system(A, B, C, D, plant)
@@ -153,7 +149,9 @@ def analyse(plant, A, B, C, D, gain=None, gain_output=None):
         loop = system(A, B, gain @ C_m, np.zeros((gain.shape[0], B.shape[1])), plant)
         poles = np.linalg.eigvals(closed_A)
         document.update(K=gain, C_measured=C_m, closed_loop=closed_A)
-    is_stable = stable(poles, plant.discrete_time)
+    from nnfbctl.design.linear_quadratic import poles_stable
+
+    is_stable = poles_stable(poles, plant.discrete_time)
     try:
         zeros = open_loop.zeros()
     except NotImplementedError:  # python-control's zeros need as many inputs as outputs

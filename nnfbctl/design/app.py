@@ -18,7 +18,7 @@ from nnfbctl.config import guard, parse_once
 from nnfbctl.config.build import build_component, check_finite, check_targets, job_config
 from nnfbctl.config.schema import register
 from nnfbctl.design.folder import write_design_folder
-from nnfbctl.design.linear_quadratic import linear_closed_loop
+from nnfbctl.design.linear_quadratic import linear_closed_loop, poles_stable
 from nnfbctl.design.method import DesignFailed, IterationLog
 from nnfbctl.kernel import interrupts
 from nnfbctl.kernel.errors import ConfigError
@@ -58,14 +58,20 @@ def build_design(job):
     return plant, method
 
 
-def compute_design(*overrides):
-    """The design ``nnfb design OVERRIDES`` computes, without a folder: ``(plant, Design,
-    rows)`` (for the claims and the library)."""
+def design_with_method(*overrides):
+    """``(plant, method, Design, rows)`` of ``nnfb design OVERRIDES``, without a folder."""
     from nnfbctl.config.compose import compose
 
     plant, method = build_design(job_config(compose(list(overrides), config_name="design")))
     iterations = IterationLog()
-    return plant, method.design(plant, iterations), iterations.rows
+    return plant, method, method.design(plant, iterations), iterations.rows
+
+
+def compute_design(*overrides):
+    """The design ``nnfb design OVERRIDES`` computes, without a folder: ``(plant, Design,
+    rows)`` (for the claims and the library)."""
+    plant, _, design, rows = design_with_method(*overrides)
+    return plant, design, rows
 
 
 def run_design(cfg, out_dir, choices, overrides=()):
@@ -101,7 +107,7 @@ def run_design(cfg, out_dir, choices, overrides=()):
     linear = None if design.policy is None else linear_closed_loop(plant, design.policy)
     if linear is not None:
         poles = linear["poles"]
-        stable = (np.abs(poles).max() < 1) if plant.discrete_time else (poles.real.max() < 0)
+        stable = poles_stable(poles, plant.discrete_time)
         document["closed_loop"] = {"time": "discrete" if plant.discrete_time else "continuous",
                                    "sample_time": plant.sample_time,
                                    "poles_real": poles.real, "poles_imag": poles.imag,

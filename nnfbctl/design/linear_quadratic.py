@@ -53,6 +53,12 @@ def linearization(plant, method):
             None if k is None else np.asarray(k))
 
 
+def poles_stable(poles, discrete):
+    """Poles inside the unit circle (a map) or in the open left half-plane."""
+    poles = np.asarray(poles)
+    return bool(np.all(np.abs(poles) < 1)) if discrete else bool(np.all(poles.real < 0))
+
+
 def linear_closed_loop(plant, policy):
     """``{"A", "B", "C", "K", "closed_loop", "poles"}`` of a linear feedback design about the
     origin: ``A - B K`` for ``u = -K x``, ``A - B K C`` for ``u = -K y`` (``C`` the Jacobian of

@@ -291,7 +291,7 @@ def run_labels(frames):
     """A legend label per run naming what differs between the runs (controller, overridden
     values), the settings all of them share, and the one differing key when only one differs
     (``None`` otherwise). Runs that differ in nothing are named by their folders."""
-    labels, common, differing, _ = _differences(frames)
+    labels, common, _, _ = _differences(frames)
     return labels, common
 
 

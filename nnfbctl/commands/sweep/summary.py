@@ -197,20 +197,15 @@ def _numeric_lists(values):
         column = pa.array([None if v is None else v for v in values])
     except (pa.ArrowInvalid, pa.ArrowTypeError, OverflowError):
         return None
-    kind = column.type
+    kind, depth = column.type, 0
     while pa.types.is_list(kind):
-        kind = kind.value_type
+        kind, depth = kind.value_type, depth + 1
     if not (pa.types.is_integer(kind) or pa.types.is_floating(kind)):
         return None
-    target = column.type
-    nested = []
-    while pa.types.is_list(target):
-        nested.append(target)
-        target = target.value_type
-    float_type = pa.float64()
-    for _ in nested:
-        float_type = pa.list_(float_type)
-    return column.cast(float_type)
+    floats = pa.float64()
+    for _ in range(depth):
+        floats = pa.list_(floats)
+    return column.cast(floats)
 
 
 def to_table(rows):

@@ -179,13 +179,9 @@ def nn_discrete_narendra():
 
 def designed(*overrides):
     """``(plant, method, Design, rows)`` of ``nnfb design OVERRIDES``, in-process."""
-    from nnfbctl.config.build import job_config
-    from nnfbctl.design.app import build_design
-    from nnfbctl.design.method import IterationLog
+    from nnfbctl.design.app import design_with_method
 
-    plant, method = build_design(job_config(compose(list(overrides), config_name="design")))
-    iterations = IterationLog()
-    return plant, method, method.design(plant, iterations), iterations.rows
+    return design_with_method(*overrides)
 
 
 # 001's constrained-input plant (CATALOG 1.10: open-loop unstable) without its input bound,
@@ -265,6 +261,8 @@ def hji_rtac():
     control; ``integrals``: the running ``int ||z||^2``, ``int ||d||^2`` and ``int ||d -
     d*||^2``, ``||z||^2 = x^T Q x + W(u)`` (the constrained-input cost). The key ``open
     loop`` is the resonant disturbance without control."""
+    from nnfbctl.engine.integrators import rk4_step
+
     plant, method, design, rows = designed("method=hji", "plant=rtac")
     policy, gamma = design.policy, method.gamma
     Q, r, u_max = jnp.asarray(method.Q), float(method.R[0, 0]), float(plant.u_max[0])
@@ -287,13 +285,8 @@ def hji_rtac():
             z2 = x @ Q @ x + input_cost(u)
             return x_dot, jnp.stack([z2, d @ d, (d - d_star) @ (d - d_star)])
 
-        def step(y, t):
-            x, J = y
-            k1, j1 = rates(t, x)
-            k2, j2 = rates(t + dt / 2, x + dt / 2 * k1)
-            k3, j3 = rates(t + dt / 2, x + dt / 2 * k2)
-            k4, j4 = rates(t + dt, x + dt * k3)
-            y = (x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), J + dt / 6 * (j1 + 2 * j2 + 2 * j3 + j4))
+        def step(y, t):  # the state and the running integrals, one RK4 step together
+            y = rk4_step(lambda s, v: rates(s, v[0]), t, y, dt)
             return y, y
 
         _, (xs, J) = jax.lax.scan(step, (jnp.zeros(4), jnp.zeros(3)),
