@@ -7,12 +7,14 @@ from pathlib import Path
 import pytest
 
 # The suite checks arithmetic, not speed: XLA's backend at optimization level 0 compiles a closed
-# loop in half the time and runs it slower, which for the suite's short runs is a net gain
-# (results agree to round-off; docs/design.md). NNFB_TEST_XLA_OPTIMIZE=1 keeps XLA's default.
+# loop in half the time and runs it slower, and XLA's older (elemental) fusion emitters compile a
+# one-stage check in a third of the time; for the suite's short runs both are a net gain (results
+# agree to round-off; docs/design.md). NNFB_TEST_XLA_OPTIMIZE=1 keeps XLA's defaults.
 if (os.environ.get("NNFB_TEST_XLA_OPTIMIZE") != "1"
         and "--xla_backend_optimization_level=" not in os.environ.get("XLA_FLAGS", "")):
     os.environ["XLA_FLAGS"] = " ".join([os.environ.get("XLA_FLAGS", ""),
-                                        "--xla_backend_optimization_level=0"]).strip()
+                                        "--xla_backend_optimization_level=0",
+                                        "--xla_cpu_use_fusion_emitters=false"]).strip()
 
 # Each xdist worker's XLA pool (where XLA also compiles) on a core of its own: chosen by pid, two
 # workers share one core half the time, and then the suite's compiles take 1.6-1.9 times as long

@@ -199,13 +199,15 @@ def drawing_series(plant, q, others):
     """The plant's drawing at every sample, ``(T, points, 2)``, in one compiled call (the
     mapped operations run one by one would each be compiled or looked up in the cache), kept
     with the engine's executables. Not fused, so that each operation rounds as on its own (no
-    multiply-add contracted)."""
+    multiply-add contracted), and through XLA's current fusion emitters whatever ``XLA_FLAGS``
+    says: the older ones, unfused, misplace the drawing's elements (XLA of JAX 0.10; the test
+    suite uses them elsewhere, ``tests/conftest.py``)."""
     from nnfbctl.engine.simulate import call_kept, compiler_options
 
     def draw(plant, q, others):
         return jax.vmap(lambda q, kw: plant.drawing(q, **kw))(q, others)
 
-    with compiler_options(xla_disable_hlo_passes="fusion"):
+    with compiler_options(xla_disable_hlo_passes="fusion", xla_cpu_use_fusion_emitters=True):
         return call_kept("drawing", draw, plant, q, others)
 
 
