@@ -16,10 +16,6 @@ if (os.environ.get("NNFB_TEST_XLA_OPTIMIZE") != "1"
                                         "--xla_backend_optimization_level=0",
                                         "--xla_cpu_use_fusion_emitters=false"]).strip()
 
-# Without the Python source lines JAX writes into every lowered operation's location (XLA's
-# error messages and profiles read them), a closed loop traces and lowers in two thirds of the time
-os.environ.setdefault("JAX_TRACEBACK_IN_LOCATIONS_LIMIT", "0")
-
 # Each xdist worker's XLA pool (where XLA also compiles) on a core of its own: chosen by pid, two
 # workers share one core half the time, and then the suite's compiles take 1.6-1.9 times as long
 worker = os.environ.get("PYTEST_XDIST_WORKER", "")
