@@ -83,6 +83,29 @@ def test_interrupted_run_keeps_finished_segments():
     assert np.all(np.isfinite(traj["q"]))
 
 
+def test_a_stop_signal_whose_exception_a_library_dropped_still_stops_the_run():
+    """Ctrl-C whose ``KeyboardInterrupt`` a library caught and dropped (once seen: a 2000 s
+    run interrupted after 1.4 s ran to its end and exited with 0) stops the simulation at its
+    next segment, fixed-step and adaptive."""
+    import signal
+
+    from nnfbctl.engine.adaptive import simulate_adaptive
+    from nnfbctl.kernel import interrupts
+
+    components = (TwoLinkArm.create(), PD.create(20 * jnp.eye(2), 5 * jnp.eye(2)),
+                  Sinusoid.lewis())
+    for run in (lambda: simulate(*components, t_final=20.0, every=10),
+                lambda: simulate_adaptive(*components, t_final=1.0)):
+        with interrupts.handled():
+            try:
+                signal.raise_signal(signal.SIGINT)
+            except KeyboardInterrupt:
+                pass  # the library's code
+            traj = run()
+        assert traj.status == "interrupted" and traj.n_samples == 0
+    assert run().status == "ok"
+
+
 def test_a_stop_signal_while_compiling_is_raised_once_the_executable_is_built():
     """Ctrl-C while a simulation is traced and compiled stops the run after compiling, not
     inside JAX (an exception there leaves its tracing state half-changed)."""

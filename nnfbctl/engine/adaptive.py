@@ -16,6 +16,7 @@ from jax.flatten_util import ravel_pytree
 
 from nnfbctl.engine import closed_loop, statistics
 from nnfbctl.engine.simulate import Trajectory, step_count
+from nnfbctl.kernel import interrupts
 
 
 def flat_right_hand_side(plant, controller, reference):
@@ -39,6 +40,7 @@ def _solve(f, y0, t_eval, t_final, bound, rtol, atol, method):
     pieces, taken, status, t_diverged = [], 0, "ok", None
     try:
         while solver.status == "running":
+            interrupts.raise_if_received()
             solver.step()
             if solver.status == "failed":  # the step size fell to round-off: a blow-up
                 status, t_diverged = "diverged", float(solver.t)

@@ -350,6 +350,7 @@ def _run(components, *, t_final, dt, method, every, bound, batched, progress, fi
     start = time.perf_counter()
     try:
         for i in range(n_segments):
+            interrupts.raise_if_received()
             carry, out = compiled(components, carry, *scalars)
             log = _append_segment(log, jax.device_get(out), i, n_segments)
             done = i + 1

@@ -25,7 +25,7 @@ def _interrupt(signum, _frame):
 def handled():
     """Within the block SIGTERM stops as Ctrl-C does (a signal ignored on purpose stays
     ignored); the handlers are restored after it, so that a signal while the process exits
-    is not an exception in its clean-up."""
+    is not an exception in its clean-up, and the signals received are forgotten."""
     _received.clear()
     previous = {signum: signal.getsignal(signum) for signum in STOP_SIGNALS}
     for signum, handler in previous.items():
@@ -36,11 +36,20 @@ def handled():
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+        _received.clear()
 
 
 def received():
     """Whether a stop signal came (since :func:`handled` began)."""
     return bool(_received)
+
+
+def raise_if_received():
+    """Raise ``KeyboardInterrupt`` if a stop signal came since :func:`handled` began. A long
+    loop calls it at each step, so that a signal whose exception a library swallowed (its C
+    code clearing errors, say) still stops the work at the next step instead of being lost."""
+    if _received:
+        raise KeyboardInterrupt
 
 
 def exit_status():
