@@ -21,7 +21,7 @@ from nnfbctl.commands.sweep.member_return import (
 from nnfbctl.commands.sweep.overrides import validate_representatives
 from nnfbctl.commands.sweep.size import limit_sweep_size
 from nnfbctl.commands.sweep.summary import listing_members
-from nnfbctl.config import compose_once, guard, parse_once
+from nnfbctl.config import compose_once, defaults_once, guard, parse_once
 from nnfbctl.config.schema import register
 from nnfbctl.kernel import interrupts
 from nnfbctl.kernel.paths import CONF_DIR
@@ -30,6 +30,7 @@ register()
 guard.install()
 compose_once.install()
 parse_once.install()
+defaults_once.install()
 run_folder.install()
 Sweeper.validate_batch_is_legal = validate_representatives(Sweeper.validate_batch_is_legal)
 Plugins.instantiate_launcher = keeping_failed_members(listing_members(Plugins.instantiate_launcher))

@@ -50,6 +50,9 @@ SCHEMAS = {"sim": SimSchema, "record": RecordSchema, "gains": GainsSchema}
 
 
 def register():
+    """Store the schemas (once: a node stored again is a new node, and a new state of the
+    search path for :mod:`nnfbctl.config.defaults_once`)."""
     cs = ConfigStore.instance()
     for group, schema in SCHEMAS.items():
-        cs.store(name=f"{group}_schema", node=schema)
+        if f"{group}_schema.yaml" not in cs.repo:
+            cs.store(name=f"{group}_schema", node=schema)

@@ -18,7 +18,7 @@ from hydra.types import RunMode
 from nnfbctl.commands import run_folder
 from nnfbctl.commands.errors_cli import exits_on_error, one_line, run_and_report
 from nnfbctl.commands.sweep.member_return import MemberFailed, keeping_failed_members
-from nnfbctl.config import guard, parse_once
+from nnfbctl.config import defaults_once, guard, parse_once
 from nnfbctl.config.build import build_component, check_finite, check_targets, job_config
 from nnfbctl.config.schema import register
 from nnfbctl.design.folder import write_design_folder
@@ -32,6 +32,7 @@ from nnfbctl.record.versions import versions
 register()
 guard.install()
 parse_once.install()
+defaults_once.install()
 run_folder.install()
 Plugins.instantiate_launcher = keeping_failed_members(Plugins.instantiate_launcher)
 log = logging.getLogger("nnfb")
