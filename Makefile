@@ -5,6 +5,9 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 ARGS ?=
 TEST_WORKERS ?= 2
+# a test file's tests on one worker: what they share (compositions, built components, executables
+# in memory, JAX's compiled operations) is made once, not once per worker (docs/design.md)
+TEST_DIST ?= loadfile
 # pip --quiet still shows setuptools' boxed notice on every editable install: information only
 PIP_INSTALL := PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -40,10 +43,10 @@ run: $(STAMP)  ## run the default experiment (twolink arm, Lewis NN); ARGS= for 
 	$(BIN)/nnfb run $(ARGS)
 
 test: $(STAMP)  ## every component, claim and CLI behaviour once (6-6.5 minutes on 2 cores)
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) -m "not full" $(ARGS)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist $(TEST_DIST) -m "not full" $(ARGS)
 
 test-full: $(STAMP)  ## everything: the whole pair matrix, long horizons, browser and Ray (CI)
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) $(ARGS)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist $(TEST_DIST) $(ARGS)
 
 bench: $(STAMP)  ## benchmark report (speed ratios measured in one run)
 	$(BIN)/python -m nnfbctl.evidence.bench $(ARGS)
