@@ -5,9 +5,10 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 ARGS ?=
 TEST_WORKERS ?= 2
-# a test file's tests on one worker: what they share (compositions, built components, executables
-# in memory, JAX's compiled operations) is made once, not once per worker (docs/design.md)
-TEST_DIST ?= loadfile
+# a test file's tests on one worker (tests/conftest.py::worker_group): what they share
+# (compositions, built components, executables, JAX's compiled operations) is made once, not
+# once per worker (docs/design.md)
+TEST_DIST ?= loadgroup
 # pip --quiet still shows setuptools' boxed notice on every editable install: information only
 PIP_INSTALL := PYTHONWARNINGS='ignore:Editable installation' $(BIN)/python -m pip install --quiet
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)

@@ -167,3 +167,18 @@ def pytest_collection_modifyitems(config, items):
         for mark in item.iter_markers("full"):
             if not (mark.args and isinstance(mark.args[0], str) and mark.args[0].strip()):
                 raise pytest.UsageError(f"{item.nodeid}: pytest.mark.full needs its reason")
+        item.add_marker(pytest.mark.xdist_group(worker_group(item)))
+
+
+SPLIT_BY_PLANT = {"test_conformance.py"}  # the pair matrix: 700 s of make test-full in one file
+
+
+def worker_group(item):
+    """The tests that share what they build on one worker (``--dist loadgroup``, the Makefile's):
+    a file's tests together; the conformance walk's of ``make test-full`` only by plant, so that
+    its matrix spreads over the workers."""
+    group = item.path.name
+    params = getattr(getattr(item, "callspec", None), "params", {})
+    if group in SPLIT_BY_PLANT and "plant" in params and item.get_closest_marker("full"):
+        group += f"[{params['plant']}]"
+    return group
