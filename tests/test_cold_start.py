@@ -29,18 +29,23 @@ lowered = []
 jax.monitoring.register_event_duration_secs_listener(
     lambda event, seconds, **_: lowered.append(event)
     if event == "/jax/core/compile/jaxpr_to_mlir_module_duration" else None)
-build(job_config(compose(sys.argv[1:])))
-print(len(lowered))
+for overrides in sys.argv[1:]:
+    build(job_config(compose(overrides.split())))
+    print(len(lowered))
 """
+BUILT_FRESH = [[], ["controller=pd"], ["reference=ishihara"], ["plant=rocket", "controller=none"]]
 
 
-@pytest.mark.parametrize("overrides", [[], ["controller=pd"], ["reference=ishihara"],
-                                       ["plant=rocket", "controller=none"]])
-def test_building_a_run_compiles_nothing(overrides):
-    result = subprocess.run([sys.executable, "-c", COUNT_LOWERINGS, *overrides], cwd=ROOT,
+def test_building_a_run_compiles_nothing():
+    """In a fresh process, building each run lowers nothing (one process for all of them: an
+    operation lowered by one build is counted there, so every count stays 0 only if none
+    lowers anything)."""
+    result = subprocess.run([sys.executable, "-c", COUNT_LOWERINGS,
+                             *(" ".join(overrides) for overrides in BUILT_FRESH)], cwd=ROOT,
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
-    assert result.stdout.split()[-1] == "0", "operations compiled while building the run"
+    counts = result.stdout.split()[-len(BUILT_FRESH):]
+    assert counts == ["0"] * len(BUILT_FRESH), f"operations compiled while building: {counts}"
 
 
 @pytest.mark.parametrize("seed", [0, 1, 12345, 2**31, 2**32 - 1, 2**32, 2**40 + 5])

@@ -336,7 +336,10 @@ def earlier_sweep(tmp_path_factory):
 
 @pytest.mark.parametrize("launcher", [
     (), ("hydra.launcher.large_sweep=1",), ("hydra/launcher=basic",),
-    ("hydra/launcher=joblib", "hydra.launcher.n_jobs=2"),
+    pytest.param(("hydra/launcher=joblib", "hydra.launcher.n_jobs=2"), marks=pytest.mark.full(
+        "joblib's worker processes start for 3-5 s; the member list is written around any "
+        "launcher's launch (sweep/summary.py), which make test checks here with Hydra's basic "
+        "launcher")),
 ], ids=["batched", "batched-large", "basic", "joblib"])
 def test_a_sweep_folder_used_again_summarizes_the_new_sweep_only(tmp_path, earlier_sweep,
                                                                  launcher):

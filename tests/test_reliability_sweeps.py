@@ -125,7 +125,7 @@ def worker_of(proc, timeout=120):
 
 # --- Part 4: one bad member does not abort a sweep ------------------------------------------
 
-@pytest.mark.parametrize("launcher", ["batched", "basic", "joblib"])
+@pytest.mark.parametrize("launcher", ["batched", "basic"])  # joblib: test_sweeps.py
 def test_a_member_whose_plan_does_not_tile_fails_alone(tmp_path, launcher):
     result, root = sweep(tmp_path, launcher, f"hydra/launcher={launcher}", "sim.t_final=0.2",
                          "sim.dt=0.001,20", "controller=pd", METRICS)

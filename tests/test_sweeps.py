@@ -217,12 +217,20 @@ def test_large_sweep_writes_metrics_only_by_default(tmp_path):
 
 
 def test_joblib_launcher_completes_two_members(tmp_path):
+    """Hydra's process-pool launcher: the members run in its worker processes, and a member
+    whose plan does not tile (``sim.dt=20``) fails alone there (the other launchers:
+    test_reliability_sweeps.py::test_a_member_whose_plan_does_not_tile_fails_alone)."""
     result, root = sweep(tmp_path, "joblib", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-                         "controller=pd", "gains.Kv=10,20", "sim.t_final=1")
-    assert result.returncode == 0, result.stderr
+                         "controller=pd", "gains.Kv=10,20", "sim.dt=0.001,20", "sim.t_final=1")
+    assert result.returncode == 1, result.stderr
+    assert "2 of 4 members failed" in result.stdout + result.stderr
     rows = pq.read_table(root / "summary.parquet").to_pylist()
-    assert sorted(r["gains.Kv"] for r in rows) == [10.0, 20.0]
-    assert all(r["status"] == "ok" for r in rows)
+    ok = [r for r in rows if r["sim.dt"] == 0.001]
+    assert sorted(r["gains.Kv"] for r in ok) == [10.0, 20.0]
+    assert all(r["status"] == "ok" and r["t_end"] == pytest.approx(1.0) for r in ok)
+    failed = [r for r in rows if r["sim.dt"] == 20.0]
+    assert len(failed) == 2 and all(r["status"] == "failed" and "sim.t_final: must be a whole "
+                                    "multiple of sim.dt = 20" in r["error"] for r in failed)
 
 
 @pytest.mark.slurm
