@@ -43,7 +43,7 @@ install-browser:  ## Debian's Chromium and its driver, for the web viewer's brow
 run: $(STAMP)  ## run the default experiment (twolink arm, Lewis NN); ARGS= for overrides
 	$(BIN)/nnfb run $(ARGS)
 
-test: $(STAMP)  ## every component, claim and CLI behaviour once (6-6.5 minutes on 2 cores)
+test: $(STAMP)  ## every component, claim and CLI behaviour once (about 5 minutes on 2 cores)
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist $(TEST_DIST) -m "not full" $(ARGS)
 
 test-full: $(STAMP)  ## everything: the whole pair matrix, long horizons, browser and Ray (CI)
