@@ -42,11 +42,18 @@ def in_gc_callback(frame):
     return False
 
 
+def delivered_later(signum, frame):
+    """Whether the signal came inside a garbage-collector callback, where Python prints an
+    exception and drops it: then it is sent again 10 ms later, after the callback."""
+    if not in_gc_callback(frame):
+        return False
+    threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
+    return True
+
+
 def raise_interrupt(signum, frame):
-    if in_gc_callback(frame):
-        threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
-        return
-    raise KeyboardInterrupt
+    if not delivered_later(signum, frame):
+        raise KeyboardInterrupt
 
 
 def main():

@@ -83,6 +83,34 @@ def test_interrupted_run_keeps_finished_segments():
     assert np.all(np.isfinite(traj["q"]))
 
 
+def test_a_stop_signal_inside_a_gc_callback_is_raised_after_it():
+    """Ctrl-C while a garbage-collector callback runs (JAX's ``_xla_gc_callback``: a run
+    interrupted there printed "Exception ignored" and ran to its end with 0) is raised once
+    the callback is over."""
+    import gc
+    import signal
+    import time
+
+    from nnfbctl.kernel import interrupts
+
+    fired = []
+
+    def ctrl_c_inside(phase, _info):
+        if phase == "start" and not fired:
+            fired.append(phase)
+            signal.raise_signal(signal.SIGINT)
+
+    with interrupts.handled():
+        gc.callbacks.append(ctrl_c_inside)
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                gc.collect()
+                time.sleep(5)  # sent again within 10 ms
+        finally:
+            gc.callbacks.remove(ctrl_c_inside)
+        assert fired and interrupts.received() and interrupts.exit_status() == 130
+
+
 def test_a_stop_signal_whose_exception_a_library_dropped_still_stops_the_run():
     """Ctrl-C whose ``KeyboardInterrupt`` a library caught and dropped (once seen: a 2000 s
     run interrupted after 1.4 s ran to its end and exited with 0) stops the simulation at its

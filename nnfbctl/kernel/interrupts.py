@@ -5,18 +5,25 @@ the rest is recorded as interrupted), and the exit status tells which came: 130 
 run folder's outputs are written, both are held and acted on once the folder is complete; so
 they are while JAX traces and compiles a simulation, where an exception raised inside JAX's own
 code leaves its tracing state half-changed (what is compiled after it, in the clean-up of an
-interrupted sweep, could abort inside LLVM or crash the process at exit).
+interrupted sweep, could abort inside LLVM or crash the process at exit). One that comes inside
+a garbage-collector callback, where Python would print the exception and drop it (the run then
+went on to its end and exited with 0), is sent again just after (``nnfb_command``, which owns
+this for the whole command).
 """
 
 import signal
 import threading
 from contextlib import contextmanager
 
+from nnfb_command import delivered_later
+
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _received = []  # the stop signals this process got, in order
 
 
-def _interrupt(signum, _frame):
+def _interrupt(signum, frame):
+    if delivered_later(signum, frame):  # inside a gc callback (JAX registers one)
+        return
     _received.append(signum)
     raise KeyboardInterrupt
 
