@@ -42,18 +42,11 @@ def in_gc_callback(frame):
     return False
 
 
-def delivered_later(signum, frame):
-    """Whether the signal came inside a garbage-collector callback, where Python prints an
-    exception and drops it: then it is sent again 10 ms later, after the callback."""
-    if not in_gc_callback(frame):
-        return False
-    threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
-    return True
-
-
 def raise_interrupt(signum, frame):
-    if not delivered_later(signum, frame):
-        raise KeyboardInterrupt
+    if in_gc_callback(frame):
+        threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
+        return
+    raise KeyboardInterrupt
 
 
 def main():

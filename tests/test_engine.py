@@ -138,6 +138,7 @@ def test_a_stop_signal_while_compiling_is_raised_once_the_executable_is_built():
     """Ctrl-C while a simulation is traced and compiled stops the run after compiling, not
     inside JAX (an exception there leaves its tracing state half-changed)."""
     import signal
+    import time
 
     from nnfbctl.engine import simulate as engine
     from nnfbctl.kernel import interrupts
@@ -146,12 +147,13 @@ def test_a_stop_signal_while_compiling_is_raised_once_the_executable_is_built():
         signal.raise_signal(signal.SIGINT)
         return 2.0 * x
 
+    kind = ("ctrl-c test", time.time_ns())  # never kept on disk before: it is traced
     with interrupts.handled():
         with pytest.raises(KeyboardInterrupt) as stopped:
-            engine._compile(("ctrl-c test",), doubled_after_ctrl_c, np.ones(3))
+            engine._compile(kind, doubled_after_ctrl_c, np.ones(3))
         assert not isinstance(stopped.value, interrupts.HeldInterrupt)  # no output was written
         assert interrupts.exit_status() == 130
-    compiled, seconds = engine._compile(("ctrl-c test",), doubled_after_ctrl_c, np.ones(3))
+    compiled, seconds = engine._compile(kind, doubled_after_ctrl_c, np.ones(3))
     assert seconds == 0.0
     np.testing.assert_array_equal(compiled(np.ones(3)), 2.0 * np.ones(3))
 

@@ -6,26 +6,33 @@ run folder's outputs are written, both are held and acted on once the folder is 
 they are while JAX traces and compiles a simulation, where an exception raised inside JAX's own
 code leaves its tracing state half-changed (what is compiled after it, in the clean-up of an
 interrupted sweep, could abort inside LLVM or crash the process at exit). One that comes inside
-a garbage-collector callback, where Python would print the exception and drop it (the run then
-went on to its end and exited with 0), is sent again just after (``nnfb_command``, which owns
-this for the whole command).
+a garbage-collector or weak-reference callback, where Python would print the exception and drop
+it (the run then went on to its end and exited with 0), is sent again just after.
 """
 
+import os
 import signal
+import sys
 import threading
 from contextlib import contextmanager
-
-from nnfb_command import delivered_later
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _received = []  # the stop signals this process got, in order
 
 
-def _interrupt(signum, frame):
-    if delivered_later(signum, frame):  # inside a gc callback (JAX registers one)
-        return
+def _interrupt(signum, _frame):
     _received.append(signum)
     raise KeyboardInterrupt
+
+
+def _sent_again(unraisable, python_hook):
+    """``sys.unraisablehook`` within :func:`handled`: a stop signal raised where Python cannot
+    raise it (a garbage-collector or weak-reference callback, a ``__del__``), which Python would
+    print and drop, is sent again 10 ms later instead, to be raised where it can be."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt) and _received:
+        threading.Timer(0.01, os.kill, (os.getpid(), _received[-1])).start()
+        return
+    python_hook(unraisable)
 
 
 @contextmanager
@@ -35,6 +42,8 @@ def handled():
     is not an exception in its clean-up, and the signals received are forgotten."""
     _received.clear()
     previous = {signum: signal.getsignal(signum) for signum in STOP_SIGNALS}
+    python_hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: _sent_again(unraisable, python_hook)
     for signum, handler in previous.items():
         if handler is not signal.SIG_IGN:
             signal.signal(signum, _interrupt)
@@ -43,6 +52,7 @@ def handled():
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+        sys.unraisablehook = python_hook
         _received.clear()
 
 
