@@ -42,8 +42,10 @@ def hydras_own(monkeypatch, overrides):
         return composed(overrides)
 
 
-def kept_counts():
-    return len(defaults_once._defaults_lists), len(defaults_once._merged)
+def kept_keys():
+    """What is kept (by key: a result kept while the store is full drops another, so the
+    number kept would not tell)."""
+    return frozenset(defaults_once._defaults_lists), frozenset(defaults_once._merged)
 
 
 def aged(path, seconds=60):
@@ -64,18 +66,18 @@ def old_experiment(experiment_file):
 @pytest.mark.parametrize("overrides", CASES)
 def test_a_kept_composition_is_the_one_hydra_makes(monkeypatch, overrides):
     first = composed(overrides)
-    before = kept_counts()
+    before = kept_keys()
     again = composed(overrides)
-    assert kept_counts() == before  # the second came from what the first kept
+    assert kept_keys() == before  # the second came from what the first kept
     assert first == again == hydras_own(monkeypatch, overrides)
 
 
 def test_value_overrides_are_the_calls_own_and_a_kept_config_is_not_changed():
     first = compose(["plant=twolink", "gains.Kv=3"])
     first.plant.m1 = 99.0
-    before = kept_counts()
+    before = kept_keys()
     second = compose(["plant=twolink", "gains.Kv=4"])
-    assert kept_counts() == before
+    assert kept_keys() == before
     assert (first.gains.Kv, second.gains.Kv) == (3, 4)
     assert second.plant.m1 == compose(["plant=twolink"]).plant.m1 != 99.0
 
@@ -91,9 +93,9 @@ def test_an_edited_file_of_the_same_size_is_read_again(old_experiment):
 
 def test_a_file_written_just_now_keeps_nothing_and_is_read(experiment_file):
     name = experiment_file("once_racy", "# @package _global_\ngains:\n  Kv: 41.0\n")
-    before = kept_counts()
+    before = kept_keys()
     assert compose([f"experiment={name}"]).gains.Kv == 41.0
-    assert kept_counts() == before
+    assert kept_keys() == before
     (EXPERIMENTS_DIR / f"{name}.yaml").write_text("# @package _global_\ngains:\n  Kv: 42.0\n")
     assert compose([f"experiment={name}"]).gains.Kv == 42.0  # same size, maybe the same time
 

@@ -216,7 +216,7 @@ def test_large_sweep_writes_metrics_only_by_default(tmp_path):
     assert {p.name for p in members[0].iterdir()} == {".hydra", "metrics.json"}
 
 
-def test_joblib_launcher_completes_two_members(tmp_path):
+def test_joblib_launcher_completes_two_members_and_fails_bad_plans_alone(tmp_path):
     """Hydra's process-pool launcher: the members run in its worker processes, and a member
     whose plan does not tile (``sim.dt=20``) fails alone there (the other launchers:
     test_reliability_sweeps.py::test_a_member_whose_plan_does_not_tile_fails_alone)."""
@@ -235,8 +235,8 @@ def test_joblib_launcher_completes_two_members(tmp_path):
 
 @pytest.mark.slurm
 @pytest.mark.full("submitit's executor starts a process per member (about 6 s): "
-                  "test_joblib_launcher_completes_two_members runs the same members through "
-                  "Hydra's process-pool launcher")
+                  "test_joblib_launcher_completes_two_members_and_fails_bad_plans_alone "
+                  "runs the same two members through Hydra's process-pool launcher")
 def test_submitit_local_launcher_completes_two_members(tmp_path):
     """``hydra/launcher=submitit_local`` (the Slurm extra's launcher with submitit's local
     executor, as ``submitit_slurm`` submits to a cluster): each member a job of its own,
@@ -297,8 +297,9 @@ def test_tune_reduces_the_objective_where_the_better_gain_is_known(tmp_path):
 
 
 @pytest.mark.ray
-@pytest.mark.full("the Ray extra's cluster start (about 15 s): test_joblib_launcher_completes_two_"
-                  "members runs the same members through Hydra's process-pool launcher")
+@pytest.mark.full("the Ray extra's cluster start (about 15 s): "
+                  "test_joblib_launcher_completes_two_members_and_fails_bad_plans_alone "
+                  "runs the same two members through Hydra's process-pool launcher")
 def test_ray_launcher_completes_two_members(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_ray_launcher", reason="the ray extra is not installed")
     import os
@@ -327,8 +328,9 @@ def test_ray_launcher_completes_two_members(tmp_path):
 
 
 @pytest.mark.ray
-@pytest.mark.full("starts a Ray head with ray start (about 20 s): test_joblib_launcher_completes_"
-                  "two_members runs the same members through Hydra's process-pool launcher")
+@pytest.mark.full("starts a Ray head with ray start (about 20 s): "
+                  "test_joblib_launcher_completes_two_members_and_fails_bad_plans_alone "
+                  "runs the same two members through Hydra's process-pool launcher")
 def test_ray_cluster_started_by_ray_start_runs_a_sweep_by_its_address(tmp_path):
     """The README's steps: ``ray start --head``, then ``hydra/launcher=ray_cluster`` with the
     head's address (nnfb's launcher config leaves the object store to the cluster, which Ray
